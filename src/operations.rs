@@ -7,16 +7,15 @@ use crate::aeolian::fast::{band_grid, FastModel};
 use crate::aeolian::life::{fatigue_summary, FatigueSummary};
 use crate::aeolian::resonance::{full_response_with_system, worst_envelope};
 use crate::aeolian::response::SpanResponse;
-use crate::aeolian::settings::{scenario_settings, AeolianSettings};
-use crate::aeolian::settings::{settings_from_case, CONDUCTOR_SHAPE_LOSS_FACTOR};
+use crate::aeolian::settings::{AeolianSettings, CONDUCTOR_SHAPE_LOSS_FACTOR};
 use crate::fem::impedance::{frequency_grid, lab_impedance, ImpedancePoint};
-use crate::fem::mesh::MeshSpec;
 use crate::fem::modes::{span_modes, ModeRange};
 use crate::fem::FemError;
-use crate::input::{self, FieldError, InputError, MeshOptions, ModesRequest};
+use crate::input::{self, FieldError, InputError, ModesRequest};
+use crate::model::standards::IMPEDANCE_MESSENGER_ELEMENTS;
 use crate::optimise::control::{CancelToken, Progress};
-use crate::optimise::objective::{EvalError, ScenarioModel, SEARCH_BAND_POINTS};
-use crate::optimise::{OptimisationResult, Problem};
+use crate::optimise::objective::EvalError;
+use crate::optimise::OptimisationResult;
 use serde::Serialize;
 
 /// Why an operation gave no answer.
@@ -88,16 +87,6 @@ pub struct ImpedanceOutput {
     pub assumptions: Vec<String>,
 }
 
-/// The mesh specification a case asks for, with `top_frequency_hz` as a floor.
-pub fn mesh_spec(options: &MeshOptions) -> MeshSpec {
-    MeshSpec {
-        top_frequency_hz: options.top_frequency_hz.unwrap_or(0.0),
-        elements_per_half_wave: options.elements_per_half_wave as usize,
-        max_element_m: options.max_element_m,
-        messenger_elements: options.messenger_elements as usize,
-    }
-}
-
 /// Natural frequencies of the coupled span (PHYSICS.md §4).
 pub fn modes(case_json: &str) -> Result<ModesOutput, OperationError> {
     let case = input::load_case(case_json)?;
@@ -105,9 +94,8 @@ pub fn modes(case_json: &str) -> Result<ModesOutput, OperationError> {
         ModesRequest::Count(n) => ModeRange::Count(n),
         ModesRequest::Band { from_hz, to_hz } => ModeRange::Interval { from_hz, to_hz },
     };
-    let spec = mesh_spec(&case.mesh);
-    let solution =
-        span_modes(&case.span, range, &spec).map_err(|e| OperationError::from_fem(e, "modes"))?;
+    let solution = span_modes(&case.span, range, &case.mesh)
+        .map_err(|e| OperationError::from_fem(e, "modes"))?;
     let mut assumptions = case.assumptions;
     assumptions.push(format!(
         "mesh used: {} conductor elements ({} per loop at {:.3} Hz, graded at clamps), {} elements per messenger arm",
@@ -135,9 +123,6 @@ pub fn modes(case_json: &str) -> Result<ModesOutput, OperationError> {
         assumptions,
     })
 }
-
-/// Elements per messenger arm for the impedance curve (converged: see tests/mesh_convergence.rs).
-const IMPEDANCE_MESSENGER_ELEMENTS: usize = 8;
 
 fn impedance_of(request: input::ImpedanceRequest) -> Result<ImpedanceOutput, OperationError> {
     let grid = frequency_grid(request.from_hz, request.to_hz, request.points);
@@ -194,9 +179,9 @@ fn span_response(
     settings: &AeolianSettings,
     assumptions: &mut Vec<String>,
 ) -> Result<(SpanResponse, usize, &'static str), OperationError> {
-    let mut spec = mesh_spec(&case.mesh);
+    let mut spec = case.mesh.clone();
     spec.top_frequency_hz = spec.top_frequency_hz.max(settings.band_hz()[1]);
-    let numbers: Vec<usize> = case.damper_case_indices.iter().map(|i| i + 1).collect();
+    let numbers = case.damper_numbers();
     let fem = |e| OperationError::from_fem(e, "wind.speed_m_s");
     match case.response_model {
         input::ResponseModel::Full => {
@@ -227,9 +212,12 @@ fn span_response(
 
 /// Aeolian response over the band (PRODUCT.md "response").
 pub fn response(case_json: &str) -> Result<ResponseOutput, OperationError> {
-    let case = input::load_case(case_json)?;
-    let mut assumptions = case.assumptions.clone();
-    let settings = settings_from_case(&case, &mut assumptions)?;
+    let input::ResponseCase {
+        case,
+        settings,
+        mut assumptions,
+        ..
+    } = input::load_response(case_json)?;
     let (response, dofs, model) = span_response(&case, &case.span, &settings, &mut assumptions)?;
     let fatigue = settings
         .climate
@@ -249,9 +237,8 @@ pub fn response(case_json: &str) -> Result<ResponseOutput, OperationError> {
 /// The response as an SVG plot: worst strain ratio against wind speed, for
 /// the bare span and for the case's dampers, with the limit line.
 pub fn response_svg(case_json: &str) -> Result<String, OperationError> {
-    let case = input::load_case(case_json)?;
+    let input::ResponseCase { case, settings, .. } = input::load_response(case_json)?;
     let mut assumptions = Vec::new();
-    let settings = settings_from_case(&case, &mut assumptions)?;
     let (damped, _, _) = span_response(&case, &case.span, &settings, &mut assumptions)?;
     let mut bare_span = case.span.clone();
     bare_span.dampers.clear();
@@ -267,12 +254,13 @@ pub fn response_svg(case_json: &str) -> Result<String, OperationError> {
 /// The amplitude envelope along the span at the worst resonance of the full
 /// model (whatever `response.model` says: only the full model has a span shape).
 pub fn envelope_svg(case_json: &str) -> Result<String, OperationError> {
-    let case = input::load_case(case_json)?;
-    let mut assumptions = Vec::new();
-    let settings = settings_from_case(&case, &mut assumptions)?;
-    let mut spec = mesh_spec(&case.mesh);
-    spec.top_frequency_hz = spec.top_frequency_hz.max(settings.band_hz()[1]);
-    let numbers: Vec<usize> = case.damper_case_indices.iter().map(|i| i + 1).collect();
+    let input::ResponseCase {
+        case,
+        settings,
+        mesh: spec,
+        ..
+    } = input::load_response(case_json)?;
+    let numbers = case.damper_numbers();
     let fem = |e| OperationError::from_fem(e, "wind.speed_m_s");
     let (response, solution) =
         full_response_with_system(&case.span, &settings, &spec, &numbers).map_err(fem)?;
@@ -315,44 +303,16 @@ pub fn optimise(
     on_progress: &(dyn Fn(Progress) + Sync),
     cancel: &CancelToken,
 ) -> Result<OptimiseOutput, OperationError> {
-    let raw = input::parse_case(request_json)?;
-    let case = input::resolve_case(&raw)?;
-    let mut assumptions = case.assumptions.clone();
-    if !case.span.dampers.is_empty() {
-        assumptions.push("dampers: the case's dampers are ignored by the optimiser (they only name default candidates)".into());
-    }
-    let base = settings_from_case(&case, &mut assumptions)?;
-    let spec = input::resolve_search(&raw, &case, &mut assumptions)?;
-    let mut scenarios = Vec::new();
-    for sc in &spec.scenarios {
-        let settings = scenario_settings(&base, &case, sc)?;
-        scenarios.push(ScenarioModel {
-            label: sc.label.clone(),
-            tension_n: sc.tension_n,
-            grid_hz: band_grid(&settings, SEARCH_BAND_POINTS),
-            settings,
-        });
-    }
-    let mut mesh = mesh_spec(&case.mesh);
-    let top = scenarios
-        .iter()
-        .map(|s| s.settings.band_hz()[1])
-        .fold(0.0, f64::max);
-    mesh.top_frequency_hz = mesh.top_frequency_hz.max(top);
-    let mut span = case.span.clone();
-    span.dampers.clear();
-    let problem = Problem {
-        span,
-        verify: spec.verify,
-        spec,
-        scenarios,
-        mesh,
-        assumptions: &mut assumptions,
-    };
+    let input::OptimisationCase {
+        case,
+        problem,
+        mut assumptions,
+    } = input::load_optimisation(request_json)?;
     let result = crate::optimise::optimise(problem, cancel, on_progress).map_err(|e| match e {
         EvalError::Cancelled => OperationError::Cancelled,
         EvalError::Fem(f) => OperationError::from_fem(f, "search"),
     })?;
+    assumptions.extend(result.notes.iter().cloned());
     Ok(OptimiseOutput {
         result,
         limit: case.limit,

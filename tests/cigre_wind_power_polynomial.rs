@@ -3,9 +3,10 @@
 //! check values, the hold at its peak x = 0.68 and the turbulence factor.
 
 use stockbridge::aeolian::wind::{turbulence_factor, PowerCurve};
+use stockbridge::catalogue::Catalogue;
 
 fn laminar() -> PowerCurve {
-    PowerCurve::from_id("cigre", 0.0).unwrap()
+    Catalogue::get().power_curve("cigre").unwrap()
 }
 
 /// `value` rounds to `printed` at `decimals` decimals.
@@ -74,7 +75,7 @@ fn turbulence_factor_at_the_reference_intensity() {
     assert_eq!(turbulence_factor(0.0), 1.0);
     let (d, f, y) = (0.02, 15.0, 0.004);
     let laminar_p = laminar().power_w_m(y, f, d).power_w_m;
-    let turbulent = PowerCurve::from_id("cigre", 0.09).unwrap();
+    let turbulent = laminar().with_turbulence(0.09).unwrap();
     let turbulent_p = turbulent.power_w_m(y, f, d).power_w_m;
     assert!((turbulent_p / laminar_p - std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-14);
     // fnc itself is the published curve, without β.
@@ -83,11 +84,11 @@ fn turbulence_factor_at_the_reference_intensity() {
 
 #[test]
 fn unknown_curve_lists_the_known_ones() {
-    let message = PowerCurve::from_id("no-such-curve", 0.0)
-        .unwrap_err()
-        .to_string();
+    let case = r#"{"conductor": "acsr-240-40", "span": {"length_m": 100, "tension": {"rts_percent": 20}},
+                   "wind": {"power_curve": "no-such-curve"}}"#;
+    let message = stockbridge::input::load_case(case).unwrap_err().to_string();
     for id in ["cigre", "iec-61897", "rawlins-1983", "pon-1989"] {
         assert!(message.contains(id), "{message}");
     }
-    assert!(PowerCurve::from_id("cigre", -0.1).is_err());
+    assert!(laminar().with_turbulence(-0.1).is_err());
 }

@@ -4,9 +4,10 @@
 //! no extrapolation past the last point.
 
 use stockbridge::aeolian::wind::PowerCurve;
+use stockbridge::catalogue::Catalogue;
 
 fn curve(id: &str) -> PowerCurve {
-    PowerCurve::from_id(id, 0.0).unwrap()
+    Catalogue::get().power_curve(id).unwrap()
 }
 
 const IDS: [&str; 8] = [

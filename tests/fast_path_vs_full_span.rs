@@ -16,7 +16,7 @@ fn worst_at(r: &SpanResponse, location: &str) -> f64 {
     r.resonances
         .iter()
         .flat_map(|res| res.clamps.iter())
-        .filter(|c| c.location == location)
+        .filter(|c| c.location.to_string() == location)
         .map(|c| c.ratio)
         .fold(0.0, f64::max)
 }

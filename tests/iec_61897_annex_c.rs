@@ -3,9 +3,10 @@
 //! (r = 0.01 → 0.00603, r = 0.10 → 0.3709) and the range this crate uses it on.
 
 use stockbridge::aeolian::wind::{iec_61897_peak, PowerCurve, IEC_61897_R_MIN};
+use stockbridge::catalogue::Catalogue;
 
 fn iec() -> PowerCurve {
-    PowerCurve::from_id("iec-61897", 0.0).unwrap()
+    Catalogue::get().power_curve("iec-61897").unwrap()
 }
 
 #[test]

@@ -2,9 +2,8 @@
 //! CLI's `stockbridge impedance DAMPER.json|ID` argument.
 
 use serde_json::json;
-use stockbridge::input::{
-    parse_impedance_cli, parse_impedance_request, Catalogue, FieldError, InputError,
-};
+use stockbridge::catalogue::Catalogue;
+use stockbridge::input::{parse_impedance_cli, parse_impedance_request, FieldError, InputError};
 
 fn invalid(r: Result<stockbridge::input::ImpedanceRequest, InputError>) -> Vec<FieldError> {
     match r {

@@ -3,10 +3,14 @@
 //! defaults are written to `assumptions`.
 
 use serde_json::{json, Value};
+use stockbridge::aeolian::self_damping::Exponent;
+use stockbridge::aeolian::wind::PowerCurve;
+use stockbridge::catalogue::Catalogue;
 use stockbridge::input::{
-    load_case, parse_case, resolve_case, Catalogue, FieldError, InputError, LimitKind,
-    ModesRequest, PowerCurve, SelfDampingInput, Tension, STANDARD_GRAVITY_M_S2,
+    load_case, parse_case, resolve_case, FieldError, InputError, LimitKind, ModesRequest,
+    SelfDampingInput, Tension,
 };
+use stockbridge::model::standards::STANDARD_GRAVITY_M_S2;
 use stockbridge::model::Support;
 
 /// The case of PRODUCT.md "Interfaces", verbatim.
@@ -119,8 +123,8 @@ fn catalogue_every_self_damping_law_resolves() {
         if id == "foti-martinelli-2018" {
             v["conductor"] = json!("aster-570");
         }
-        let preset = cat.self_damping_law(id);
-        if preset.is_some_and(|p| p.n.is_none()) {
+        let preset = cat.self_damping_preset(id);
+        if preset.is_some_and(|p| p.n == Exponent::Unpublished) {
             v["self_damping"]["n"] = json!(2.5);
         }
         let r = load_case(&v.to_string()).unwrap_or_else(|e| panic!("{id}: {e}"));
@@ -142,9 +146,9 @@ fn catalogue_every_power_curve_resolves() {
     let mut v = minimal();
     v["wind"] = json!({"power_curve": "diana-falco-1971"});
     match load_case(&v.to_string()).unwrap().wind.power_curve {
-        PowerCurve::Tabulated(t) => {
-            assert_eq!(t.y_over_d.len(), 10);
-            assert_eq!(t.fnc.len(), 10);
+        PowerCurve::Tabulated { y_over_d, fnc, .. } => {
+            assert_eq!(y_over_d.len(), 10);
+            assert_eq!(fnc.len(), 10);
         }
         other => panic!("{other:?}"),
     }
@@ -171,7 +175,12 @@ fn product_example_resolves() {
     assert_eq!(d.damper.clamp_height_m, 0.05);
     assert_eq!(r.wind.speed_m_s, [1.0, 7.0]);
     assert_eq!(r.wind.strouhal, 0.185);
-    assert_eq!(r.wind.power_curve, PowerCurve::Cigre);
+    assert_eq!(
+        r.wind.power_curve,
+        PowerCurve::Cigre {
+            turbulence_intensity: 0.0
+        }
+    );
     assert_eq!(r.limit.kind, LimitKind::StrainPpUe(150.0));
     assert!(r.limit.at_suspension && r.limit.at_damper);
     assert_eq!(r.modes, ModesRequest::Count(10));
@@ -967,7 +976,7 @@ fn modes_and_mesh_checks() {
     let r = load_case(&v.to_string()).unwrap();
     assert_eq!(r.mesh.elements_per_half_wave, 16);
     assert_eq!(r.mesh.max_element_m, Some(0.5));
-    assert_eq!(r.mesh.top_frequency_hz, None);
+    assert_eq!(r.mesh.top_frequency_hz, 0.0);
     assert_eq!(r.mesh.messenger_elements, 6);
     assert!(!r.assumptions.iter().any(|a| a.starts_with("mesh")));
 }

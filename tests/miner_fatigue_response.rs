@@ -5,8 +5,11 @@
 
 use stockbridge::aeolian::balance::{BalanceStatus, Powers};
 use stockbridge::aeolian::life::{fatigue_summary, WindClimate};
-use stockbridge::aeolian::response::{ClampKind, ClampResult, ResonanceResult, SpanResponse};
+use stockbridge::aeolian::response::{
+    ClampId, ClampKind, ClampResult, ResonanceResult, SpanResponse,
+};
 use stockbridge::aeolian::AluminiumLayers;
+use stockbridge::model::End;
 
 fn resonance(f: f64, v: f64, stress_mpa: f64) -> ResonanceResult {
     ResonanceResult {
@@ -16,7 +19,7 @@ fn resonance(f: f64, v: f64, stress_mpa: f64) -> ResonanceResult {
         wind_limited: false,
         status: BalanceStatus::Converged,
         clamps: vec![ClampResult {
-            location: "suspension A".into(),
+            location: ClampId::Suspension(End::A),
             kind: ClampKind::Suspension,
             x_m: 0.0,
             y_b_pp_m: 1e-4,

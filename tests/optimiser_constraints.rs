@@ -8,11 +8,17 @@
 mod common;
 use common::*;
 use proptest::prelude::*;
-use stockbridge::input::{Candidates, SearchSpec};
 use stockbridge::model::End;
 use stockbridge::optimise::space::{place_slots, DesignSpace};
+use stockbridge::optimise::spec::{Candidates, Orientation, SearchSpec};
 
-fn spec(split: bool, mirror: bool, orientation: bool, spacing: f64) -> SearchSpec {
+fn spec(
+    split: bool,
+    mirror: bool,
+    orientation: bool,
+    spacing: f64,
+    bounds: [f64; 2],
+) -> SearchSpec {
     let candidates = if split {
         Candidates::MassSplit {
             base: Box::new(thesis_4r_damper(0.1)),
@@ -24,12 +30,15 @@ fn spec(split: bool, mirror: bool, orientation: bool, spacing: f64) -> SearchSpe
     };
     SearchSpec {
         max_per_end: 3,
-        distance_m: None,
+        distance_m: bounds,
         min_spacing_m: spacing,
         candidates,
         mirror_ends: mirror,
-        search_orientation: orientation,
-        scenarios: Vec::new(),
+        orientation: if orientation {
+            Orientation::Search
+        } else {
+            Orientation::HeavierOuter
+        },
         margin: 0.1,
         seed: 1,
         particles: 4,
@@ -52,9 +61,9 @@ proptest! {
         spacing in 0.45f64..0.7,
         x in proptest::collection::vec(-0.2f64..1.2, 24),
     ) {
-        let s = spec(split, mirror, orientation, spacing);
         let bounds = [lo, lo + width];
-        let space = DesignSpace::new(&s, bounds, [n, n]);
+        let s = spec(split, mirror, orientation, spacing, bounds);
+        let space = DesignSpace::new(&s, [n, n]);
         prop_assume!(space.feasible());
         let slots = space.decode(&x[..space.dimension()]);
         prop_assert_eq!(slots.len(), 2 * n);

@@ -3,13 +3,15 @@
 //! the physics.
 
 use stockbridge::aeolian::balance::{BalanceStatus, Powers};
-use stockbridge::aeolian::response::{ClampKind, ClampResult, ResonanceResult, SpanResponse};
+use stockbridge::aeolian::response::{
+    ClampId, ClampKind, ClampResult, DamperSide, ResonanceResult, SpanResponse,
+};
 use stockbridge::fem::impedance::{Impedance, ImpedancePoint};
 use stockbridge::plot::{envelope_svg, impedance_svg, ratio_bars_svg, response_svg};
 
-fn clamp(location: &str, ratio: f64, counted: bool) -> ClampResult {
+fn clamp(location: ClampId, ratio: f64, counted: bool) -> ClampResult {
     ClampResult {
-        location: location.to_string(),
+        location,
         kind: ClampKind::Suspension,
         x_m: 0.0,
         y_b_pp_m: 0.0,
@@ -32,7 +34,13 @@ fn resonance(wind_speed_m_s: f64, clamps: &[(f64, bool)]) -> ResonanceResult {
         clamps: clamps
             .iter()
             .enumerate()
-            .map(|(i, &(r, c))| clamp(&format!("clamp {i}"), r, c))
+            .map(|(i, &(r, c))| {
+                let location = ClampId::Damper {
+                    number: i + 1,
+                    side: DamperSide::Outer,
+                };
+                clamp(location, r, c)
+            })
             .collect(),
         dampers: Vec::new(),
         power_w: Powers {

@@ -2,21 +2,14 @@
 //! m 1.571 kg/m, D 31.05 mm, RTS 185.3 kN, EI_min 28.28 N·m², d_a 3.45 mm,
 //! E_a 68 GPa): K = 31.13, 33.98, 36.54 MPa/mm at 15, 20, 25 % RTS.
 
-use stockbridge::aeolian::strain::{
-    ps_factor_pa_per_m, BendingStrain, Limit, BENDING_AMPLITUDE_DISTANCE_M,
-};
+use stockbridge::aeolian::strain::{ps_factor_pa_per_m, BendingStrain, Limit};
+use stockbridge::model::standards::BENDING_POINT_M;
 
 const RTS_N: f64 = 185.3e3;
 
 fn k_mpa_per_mm(rts_fraction: f64) -> f64 {
-    let k = ps_factor_pa_per_m(
-        rts_fraction * RTS_N,
-        28.28,
-        3.45e-3,
-        68e9,
-        BENDING_AMPLITUDE_DISTANCE_M,
-    )
-    .unwrap();
+    let k =
+        ps_factor_pa_per_m(rts_fraction * RTS_N, 28.28, 3.45e-3, 68e9, BENDING_POINT_M).unwrap();
     k * 1e-9 // Pa/m → MPa/mm
 }
 

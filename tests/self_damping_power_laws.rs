@@ -5,26 +5,37 @@
 use std::f64::consts::PI;
 
 use stockbridge::aeolian::self_damping::{
-    default_k, preset, ExponentOverrides, FotiMartinelli, PowerLaw, SelfDamping,
+    default_k, ExponentOverrides, FotiMartinelli, PowerLaw, SelfDamping, SelfDampingPreset,
 };
 use stockbridge::aeolian::AeolianError;
+use stockbridge::catalogue::Catalogue;
+
+/// A preset of `data/self_damping_laws.json`, as the catalogue gives it.
+fn preset(id: &str) -> &'static SelfDampingPreset {
+    Catalogue::get().self_damping_preset(id).unwrap()
+}
 
 #[test]
 fn ranges_resolve_to_their_midpoints() {
     let tompkins =
-        PowerLaw::from_preset("tompkins-1956", 1.0, ExponentOverrides::default()).unwrap();
+        PowerLaw::from_preset(preset("tompkins-1956"), 1.0, ExponentOverrides::default()).unwrap();
     assert!((tompkins.l - 2.45).abs() < 1e-12);
     assert!((tompkins.m - 5.5).abs() < 1e-12);
     assert!((tompkins.n - 1.9).abs() < 1e-12);
-    let claren =
-        PowerLaw::from_preset("claren-diana-1969", 1.0, ExponentOverrides::default()).unwrap();
+    let claren = PowerLaw::from_preset(
+        preset("claren-diana-1969"),
+        1.0,
+        ExponentOverrides::default(),
+    )
+    .unwrap();
     assert_eq!((claren.l, claren.m), (2.0, 4.0));
     assert!((claren.n - 2.25).abs() < 1e-12);
 }
 
 #[test]
 fn an_unpublished_exponent_must_be_given() {
-    let err = PowerLaw::from_preset("tavano-1988", 1.0, ExponentOverrides::default()).unwrap_err();
+    let err = PowerLaw::from_preset(preset("tavano-1988"), 1.0, ExponentOverrides::default())
+        .unwrap_err();
     assert_eq!(
         err,
         AeolianError::MissingExponent {
@@ -37,11 +48,13 @@ fn an_unpublished_exponent_must_be_given() {
         n: Some(2.0),
         ..Default::default()
     };
-    let tavano = PowerLaw::from_preset("tavano-1988", 1.0, given).unwrap();
+    let tavano = PowerLaw::from_preset(preset("tavano-1988"), 1.0, given).unwrap();
     assert!((tavano.l - 2.1).abs() < 1e-12);
     assert!((tavano.m - 4.0).abs() < 1e-12);
     assert_eq!(tavano.n, 2.0);
-    let message = preset("no-such-law").unwrap_err().to_string();
+    let case = r#"{"conductor": "acsr-240-40", "span": {"length_m": 100, "tension": {"rts_percent": 20}},
+                   "self_damping": {"law": "no-such-law"}}"#;
+    let message = stockbridge::input::load_case(case).unwrap_err().to_string();
     assert!(message.contains("noiseux-1991") && message.contains("polimi-2000"));
 }
 
@@ -59,7 +72,8 @@ fn power_law_against_a_hand_calculation() {
     // Y = 5 mm, f = 20 Hz, T = 25 kN:
     // ln p = ln 2.37153 + 2.44 ln 0.005 + 5.63 ln 20 − 2.76 ln 25 → p = 0.0168655 W/m.
     let k = default_k(21.9, 0.987, 86.4).unwrap();
-    let law = PowerLaw::from_preset("noiseux-1991", k, ExponentOverrides::default()).unwrap();
+    let law =
+        PowerLaw::from_preset(preset("noiseux-1991"), k, ExponentOverrides::default()).unwrap();
     let p = SelfDamping::PowerLaw(law).power_w_m(0.005, 20.0, 25e3);
     assert!((p / 0.016_865_527_5 - 1.0).abs() < 1e-8, "{p}");
 }

@@ -7,10 +7,11 @@
 
 use crate::fem::assembly::{assemble_with_ends, System};
 use crate::fem::damper::{counterweight_displacements, dissipated_power_w};
-use crate::fem::mesh::{build_mesh, MeshSpec, BENDING_POINT_M};
+use crate::fem::mesh::{build_mesh, MeshSpec};
 use crate::fem::waves::{loop_length_m, wavenumbers};
 use crate::fem::FemError;
 use crate::linalg::skyline::{combine, LdlFactor};
+use crate::model::standards::BENDING_POINT_M;
 use crate::model::{End, PlacedDamper, Span};
 use nalgebra::{Matrix2, Vector2};
 use num_complex::Complex64;

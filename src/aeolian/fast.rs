@@ -7,18 +7,13 @@
 //! A_j. The balance L·p_w(Y) = L·p_c(Y) + Σ_j P_j(Y) is continuous in f and
 //! costs one small solve per end per frequency.
 
-use super::balance::{solve_balance, BalanceStatus, Loops};
+use super::balance::{solve_balance, Loops};
 use super::end_model::{EndModel, EndResponse};
-use super::response::{
-    damper_side_label, ClampEvaluator, ClampKind, DamperResult, ResonanceResult, SpanResponse,
-};
+use super::response::{ClampEvaluator, DamperAmplitudes, ResonanceReport, SpanResponse};
 use super::settings::AeolianSettings;
 use crate::fem::mesh::MeshSpec;
 use crate::fem::FemError;
 use crate::model::{End, Span, Support};
-
-/// Frequencies the fast path evaluates by default across the band.
-pub const DEFAULT_BAND_POINTS: usize = 120;
 
 /// `points` frequencies spaced geometrically across the band.
 pub fn band_grid(settings: &AeolianSettings, points: usize) -> Vec<f64> {
@@ -129,59 +124,34 @@ impl FastModel {
                 settings,
             );
             let y = balance.scale;
-            let mut clamps = Vec::new();
-            let mut dampers = Vec::new();
+            let mut report = ResonanceReport::new(&evaluator);
             for (j, (e, w)) in ends.iter().zip(&per_y2).enumerate() {
                 let a = y * w.sqrt();
-                let (label, x_clamp) = if j == 0 {
-                    ("suspension A", 0.0)
+                let (end, x_clamp) = if j == 0 {
+                    (End::A, 0.0)
                 } else {
-                    ("suspension B", span.length_m)
+                    (End::B, span.length_m)
                 };
                 if span.supports[j] == Support::Clamped {
-                    clamps.push(evaluator.evaluate(
-                        label.into(),
-                        ClampKind::Suspension,
-                        x_clamp,
-                        a * e.suspension_y_b_pp_per_a,
-                    ));
+                    report.suspension(end, x_clamp, a * e.suspension_y_b_pp_per_a);
                 }
                 for (k, &d) in self.damper_indices(j).iter().enumerate() {
-                    let number = damper_numbers.get(d).copied().unwrap_or(d + 1);
-                    let x_m = span.dampers[d].x_m;
                     let [outer, inner] = e.damper_y_b_pp_per_a[k];
-                    clamps.push(evaluator.evaluate(
-                        damper_side_label(number, false),
-                        ClampKind::Damper,
-                        x_m,
-                        a * outer,
-                    ));
-                    clamps.push(evaluator.evaluate(
-                        damper_side_label(number, true),
-                        ClampKind::Damper,
-                        x_m,
-                        a * inner,
-                    ));
                     let cw = e.counterweight_zp_per_a[k];
-                    dampers.push(DamperResult {
-                        index: number,
+                    report.damper(DamperAmplitudes {
+                        number: damper_numbers.get(d).copied().unwrap_or(d + 1),
+                        x_m: span.dampers[d].x_m,
+                        y_b_pp_m: [a * outer, a * inner],
                         power_w: a * a * e.damper_power_w_per_a2[k],
                         counterweight_zp_m: [a * cw[0], a * cw[1]],
                     });
                 }
             }
-            clamps.sort_by(|p, q| p.x_m.total_cmp(&q.x_m));
-            dampers.sort_by_key(|d| d.index);
-            out.push(ResonanceResult {
-                frequency_hz: f,
-                wind_speed_m_s: settings.speed_at(f),
-                y_max_zp_m: y,
-                wind_limited: balance.status == BalanceStatus::WindLimited,
-                status: balance.status,
-                clamps,
-                dampers,
-                power_w: balance.powers,
-            });
+            let mut result = report.finish(f, y, &balance);
+            // End by end, then in order along the span.
+            result.clamps.sort_by(|p, q| p.x_m.total_cmp(&q.x_m));
+            result.dampers.sort_by_key(|d| d.index);
+            out.push(result);
         }
         Ok(SpanResponse::new(out))
     }

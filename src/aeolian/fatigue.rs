@@ -124,15 +124,15 @@ pub fn miner_damage_per_year(bins: &[StressBin], layers: AluminiumLayers) -> f64
     let curve = SafeBorderLine::cigre(layers);
     bins.iter()
         .map(|bin| match curve.cycles_to_failure(bin.stress_zp_pa) {
-            Some(n) => bin.cycles_per_year() / n,
-            None => 0.0,
+            Some(n) if n > 0.0 => bin.cycles_per_year() / n,
+            _ => 0.0,
         })
         .sum()
 }
 
 /// Expected life in years from a yearly damage; `None` when nothing is damaged.
 pub fn life_years(damage_per_year: f64) -> Option<f64> {
-    (damage_per_year != 0.0).then(|| 1.0 / damage_per_year)
+    (damage_per_year > 0.0).then(|| 1.0 / damage_per_year)
 }
 
 /// Hours per year the wind speed lies in [v1, v2] for a Weibull distribution

@@ -4,8 +4,8 @@
 //! Border Line gives the cycles to failure at its stress; Miner's sum over
 //! the band gives the damage per year at every clamp location.
 
-use super::fatigue::{cycles_to_failure, weibull_hours_per_year};
-use super::response::SpanResponse;
+use super::fatigue::{life_years, miner_damage_per_year, weibull_hours_per_year, StressBin};
+use super::response::{ClampId, ResonanceResult, SpanResponse};
 use super::AluminiumLayers;
 use serde::Serialize;
 
@@ -56,7 +56,7 @@ impl WindClimate {
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct LocationLife {
-    pub location: String,
+    pub location: ClampId,
     pub damage_per_year: f64,
     /// None: the stresses stay under the endurance (infinite life).
     pub life_years: Option<f64>,
@@ -77,39 +77,17 @@ pub fn fatigue_summary(
     speed_band_m_s: [f64; 2],
     layers: AluminiumLayers,
 ) -> FatigueSummary {
-    let mut points: Vec<&super::response::ResonanceResult> = response.resonances.iter().collect();
-    points.sort_by(|a, b| a.wind_speed_m_s.total_cmp(&b.wind_speed_m_s));
-    let mut locations: Vec<LocationLife> = Vec::new();
-    for (i, r) in points.iter().enumerate() {
-        let lo = if i == 0 {
-            speed_band_m_s[0]
-        } else {
-            0.5 * (points[i - 1].wind_speed_m_s + r.wind_speed_m_s)
-        };
-        let hi = if i + 1 == points.len() {
-            speed_band_m_s[1]
-        } else {
-            0.5 * (r.wind_speed_m_s + points[i + 1].wind_speed_m_s)
-        };
-        let cycles = r.frequency_hz * 3600.0 * climate.hours_between(lo, hi);
-        for c in &r.clamps {
-            let damage = match cycles_to_failure(c.stress_zp_pa, layers) {
-                Some(n) if n > 0.0 => cycles / n,
-                _ => 0.0,
-            };
-            match locations.iter_mut().find(|l| l.location == c.location) {
-                Some(l) => l.damage_per_year += damage,
-                None => locations.push(LocationLife {
-                    location: c.location.clone(),
-                    damage_per_year: damage,
-                    life_years: None,
-                }),
+    let locations: Vec<LocationLife> = stress_bins(response, climate, speed_band_m_s)
+        .into_iter()
+        .map(|(location, bins)| {
+            let damage_per_year = miner_damage_per_year(&bins, layers);
+            LocationLife {
+                location,
+                damage_per_year,
+                life_years: life_years(damage_per_year),
             }
-        }
-    }
-    for l in locations.iter_mut() {
-        l.life_years = (l.damage_per_year > 0.0).then(|| 1.0 / l.damage_per_year);
-    }
+        })
+        .collect();
     let worst = locations
         .iter()
         .max_by(|a, b| a.damage_per_year.total_cmp(&b.damage_per_year))
@@ -122,4 +100,42 @@ pub fn fatigue_summary(
         locations,
         worst,
     }
+}
+
+/// Each clamp location's year of vibration: every resonance stands for the
+/// wind speeds nearer to it than to its neighbours (the band's ends bound
+/// the first and last), for the hours the climate gives them.
+fn stress_bins(
+    response: &SpanResponse,
+    climate: &WindClimate,
+    speed_band_m_s: [f64; 2],
+) -> Vec<(ClampId, Vec<StressBin>)> {
+    let mut points: Vec<&ResonanceResult> = response.resonances.iter().collect();
+    points.sort_by(|a, b| a.wind_speed_m_s.total_cmp(&b.wind_speed_m_s));
+    let mut locations: Vec<(ClampId, Vec<StressBin>)> = Vec::new();
+    for (i, r) in points.iter().enumerate() {
+        let lo = if i == 0 {
+            speed_band_m_s[0]
+        } else {
+            0.5 * (points[i - 1].wind_speed_m_s + r.wind_speed_m_s)
+        };
+        let hi = if i + 1 == points.len() {
+            speed_band_m_s[1]
+        } else {
+            0.5 * (r.wind_speed_m_s + points[i + 1].wind_speed_m_s)
+        };
+        let hours_per_year = climate.hours_between(lo, hi);
+        for c in &r.clamps {
+            let bin = StressBin {
+                stress_zp_pa: c.stress_zp_pa,
+                frequency_hz: r.frequency_hz,
+                hours_per_year,
+            };
+            match locations.iter_mut().find(|(l, _)| *l == c.location) {
+                Some((_, bins)) => bins.push(bin),
+                None => locations.push((c.location, vec![bin])),
+            }
+        }
+    }
+    locations
 }

@@ -1,6 +1,6 @@
 //! Aeolian layer: the per-metre physics the energy balance is built from — wind
 //! power input, conductor self-damping, bending stress and strain near a clamp,
-//! fatigue life and the CIGRE safe-design-tension rule (PHYSICS.md §5, §6, §8).
+//! and fatigue life (docs/physics.md §5, §6, §8).
 //! Everything here is a pure function of SI quantities; meshes, modes and dampers
 //! live in `fem`, and the energy balance combines these laws loop by loop.
 
@@ -14,7 +14,6 @@ pub mod response;
 pub mod self_damping;
 pub mod settings;
 pub mod strain;
-pub mod terrain;
 pub mod wind;
 
 /// Number of aluminium layers class of a stranded conductor: the fatigue
@@ -31,10 +30,6 @@ pub enum AluminiumLayers {
 /// Errors of the aeolian layer. Messages name the offending quantity or id.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum AeolianError {
-    #[error("unknown wind power curve `{id}`; known curves: {}", .known.join(", "))]
-    UnknownPowerCurve { id: String, known: Vec<String> },
-    #[error("unknown self-damping law `{id}`; known laws: {}", .known.join(", "))]
-    UnknownSelfDampingLaw { id: String, known: Vec<String> },
     #[error(
         "self-damping law `{law}` publishes no value for exponent `{exponent}`: give it explicitly"
     )]
@@ -47,13 +42,6 @@ pub enum AeolianError {
     },
     #[error("tabulated wind power curve `{id}` is invalid: {reason}")]
     InvalidTable { id: String, reason: String },
-    #[error("embedded data file `{file}` could not be read: {reason}")]
-    EmbeddedData { file: &'static str, reason: String },
-    #[error(
-        "CIGRE TB 273 constants for terrain category {category} are not verified in this crate \
-         (only category 2 is implemented)"
-    )]
-    TerrainNotVerified { category: u8 },
 }
 
 /// Checks that `value` is finite and strictly positive.
@@ -101,12 +89,16 @@ mod tests {
             d in prop::num::f64::ANY,
             t in prop::num::f64::ANY,
         ) {
-            for id in wind::PowerCurve::known_ids().unwrap() {
-                let curve = wind::PowerCurve::from_id(&id, 0.1).unwrap();
+            let curves = [
+                wind::PowerCurve::Cigre { turbulence_intensity: 0.1 },
+                wind::PowerCurve::Iec61897 { turbulence_intensity: 0.1 },
+                wind::PowerCurve::tabulated("pon-1989", vec![0.01, 0.03, 0.3], vec![0.04, 0.2, 4.5], 0.1).unwrap(),
+            ];
+            for curve in &curves {
                 let _ = curve.fnc(y);
                 let _ = curve.power_w_m(y, f, d);
             }
-            let _ = wind::PowerCurve::from_id("cigre", y);
+            let _ = curves[0].with_turbulence(y);
             let _ = wind::frequency_hz(y, f, d);
             let law = self_damping::PowerLaw { k: d, l: y, m: f, n: t };
             let _ = law.power_w_m(y, f, t);
@@ -125,7 +117,6 @@ mod tests {
                 let _ = fatigue::sbl_stress_zp_pa(t, layers);
             }
             let _ = fatigue::weibull_hours_per_year(y, f, d, t);
-            let _ = terrain::safe_design_tension(terrain::TerrainCategory::Category2, y, d, t);
         }
     }
 }

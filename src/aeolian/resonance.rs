@@ -6,17 +6,18 @@
 
 use super::balance::{solve_balance, Loops};
 use super::response::{
-    damper_side_label, ClampEvaluator, ClampKind, DamperResult, ResonanceResult, SpanResponse,
+    ClampEvaluator, DamperAmplitudes, ResonanceReport, ResonanceResult, SpanResponse,
 };
 use super::settings::{AeolianSettings, CONDUCTOR_SHAPE_LOSS_FACTOR};
 use crate::fem::assembly::System;
 use crate::fem::beam::shape;
 use crate::fem::damper::{counterweight_displacements, dissipated_power_w};
-use crate::fem::mesh::{MeshSpec, BENDING_POINT_M};
+use crate::fem::mesh::MeshSpec;
 use crate::fem::modes::{span_modes, ModalSolution, Mode, ModeRange};
 use crate::fem::FemError;
 use crate::linalg::skyline::{combine, LdlFactor};
-use crate::model::{Span, Support};
+use crate::model::standards::BENDING_POINT_M;
+use crate::model::{End, Span, Support};
 use num_complex::Complex64;
 use rayon::prelude::*;
 use std::f64::consts::PI;
@@ -288,60 +289,37 @@ fn resonance(
         settings,
     );
     let s = balance.scale;
-    let mut clamps = Vec::new();
+    let mut report = ResonanceReport::new(evaluator);
     let l = span.length_m;
-    for (end, x, label) in [
-        (0, BENDING_POINT_M, "suspension A"),
-        (1, l - BENDING_POINT_M, "suspension B"),
+    for (j, end, x, x_clamp) in [
+        (0, End::A, BENDING_POINT_M, 0.0),
+        (1, End::B, l - BENDING_POINT_M, l),
     ] {
-        if span.supports[end] == Support::Clamped {
+        if span.supports[j] == Support::Clamped {
             let y_b = 2.0 * s * system.deflection(&q, x).0.norm();
-            let x_clamp = if end == 0 { 0.0 } else { l };
-            clamps.push(evaluator.evaluate(label.into(), ClampKind::Suspension, x_clamp, y_b));
+            report.suspension(end, x_clamp, y_b);
         }
     }
-    let mut dampers = Vec::new();
     for (d, placed) in span.dampers.iter().enumerate() {
-        let number = damper_numbers.get(d).copied().unwrap_or(d + 1);
         let [minus, plus] = damper_bending_pp(system, &q, placed.x_m);
-        let toward_mid_is_plus = placed.x_m <= 0.5 * l;
-        let (inner, outer) = if toward_mid_is_plus {
-            (plus, minus)
-        } else {
-            (minus, plus)
+        let (inner, outer) = match End::owning(placed.x_m, l) {
+            End::A => (plus, minus),
+            End::B => (minus, plus),
         };
-        clamps.push(evaluator.evaluate(
-            damper_side_label(number, false),
-            ClampKind::Damper,
-            placed.x_m,
-            s * outer,
-        ));
-        clamps.push(evaluator.evaluate(
-            damper_side_label(number, true),
-            ClampKind::Damper,
-            placed.x_m,
-            s * inner,
-        ));
         let cw = counterweight_displacements(
             &placed.damper,
             placed.arm_sign,
             &system.dampers[d],
             &locals[d],
         );
-        dampers.push(DamperResult {
-            index: number,
+        report.damper(DamperAmplitudes {
+            number: damper_numbers.get(d).copied().unwrap_or(d + 1),
+            x_m: placed.x_m,
+            y_b_pp_m: [s * outer, s * inner],
             power_w: s * s * unit_damper_w[d],
             counterweight_zp_m: [s * cw[0].norm(), s * cw[1].norm()],
         });
     }
-    Ok(ResonanceResult {
-        frequency_hz: f,
-        wind_speed_m_s: settings.speed_at(f),
-        y_max_zp_m: s * peaks.iter().fold(0.0f64, |a, &b| a.max(b)),
-        wind_limited: balance.status == super::balance::BalanceStatus::WindLimited,
-        status: balance.status,
-        clamps,
-        dampers,
-        power_w: balance.powers,
-    })
+    let y_max_zp_m = s * peaks.iter().fold(0.0f64, |a, &b| a.max(b));
+    Ok(report.finish(f, y_max_zp_m, &balance))
 }

@@ -1,27 +1,77 @@
-//! What the response reports at each resonance (PRODUCT.md "Key output
-//! fields"): bending amplitude, stress, strain and ratio at every clamp
-//! location, damper powers and counterweight amplitudes, the three powers,
-//! and the worst case. Shared by the full-span model and the fast path so the
-//! two are compared field by field.
+//! What the response reports at each resonance (docs/interfaces.md "Key
+//! output fields"): bending amplitude, stress, strain and ratio at every
+//! clamp location, damper powers and counterweight amplitudes, the three
+//! powers, and the worst case. Both response models (the full span and the
+//! fast path) build their report here, from the amplitudes they found, so the
+//! two are compared field by field and cannot label or judge differently.
 
-use super::balance::{BalanceStatus, Powers};
+use super::balance::{Balance, BalanceStatus, Powers};
 use super::settings::AeolianSettings;
-use super::strain::{ps_factor_pa_per_m, BendingStrain, BENDING_AMPLITUDE_DISTANCE_M};
+use super::strain::{ps_factor_pa_per_m, BendingStrain};
 use crate::fem::FemError;
-use serde::Serialize;
+use crate::model::standards::BENDING_POINT_M;
+use crate::model::End;
+use serde::{Serialize, Serializer};
+use std::fmt;
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+/// A kind of clamp where bending is checked (and a case's `limit.at` names).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ClampKind {
     Suspension,
     Damper,
 }
 
+/// Which side of a damper clamp: toward mid-span (inner) or the tower (outer).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DamperSide {
+    Inner,
+    Outer,
+}
+
+/// A clamp location, serialised as its label: "suspension A",
+/// "damper 2 inner" (the damper's number in the case, 1-based).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ClampId {
+    Suspension(End),
+    Damper { number: usize, side: DamperSide },
+}
+
+impl ClampId {
+    pub fn kind(self) -> ClampKind {
+        match self {
+            ClampId::Suspension(_) => ClampKind::Suspension,
+            ClampId::Damper { .. } => ClampKind::Damper,
+        }
+    }
+}
+
+impl fmt::Display for ClampId {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ClampId::Suspension(end) => write!(f, "suspension {end:?}"),
+            ClampId::Damper { number, side } => write!(
+                f,
+                "damper {number} {}",
+                match side {
+                    DamperSide::Inner => "inner",
+                    DamperSide::Outer => "outer",
+                }
+            ),
+        }
+    }
+}
+
+impl Serialize for ClampId {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
+}
+
 /// One clamp location at one resonance.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ClampResult {
-    /// "suspension A", "damper 1 inner", …
-    pub location: String,
+    pub location: ClampId,
     pub kind: ClampKind,
     /// Position of the clamp from end A.
     pub x_m: f64,
@@ -64,7 +114,7 @@ pub struct Worst {
     pub strain_pp_ue: f64,
     pub frequency_hz: f64,
     pub wind_speed_m_s: f64,
-    pub location: String,
+    pub location: ClampId,
 }
 
 /// The response over the band.
@@ -96,7 +146,7 @@ fn worst_of(resonances: &[ResonanceResult]) -> Option<Worst> {
                     strain_pp_ue: c.strain_pp_ue,
                     frequency_hz: r.frequency_hz,
                     wind_speed_m_s: r.wind_speed_m_s,
-                    location: c.location.clone(),
+                    location: c.location,
                 });
             }
         }
@@ -122,7 +172,7 @@ impl ClampEvaluator {
             ei_min_nm2,
             settings.strand_diameter_m,
             settings.strand_modulus_pa,
-            BENDING_AMPLITUDE_DISTANCE_M,
+            BENDING_POINT_M,
         )
         .map_err(|e| FemError::Invalid(e.to_string()))?;
         Ok(ClampEvaluator {
@@ -131,13 +181,8 @@ impl ClampEvaluator {
         })
     }
 
-    pub fn evaluate(
-        &self,
-        location: String,
-        kind: ClampKind,
-        x_m: f64,
-        y_b_pp_m: f64,
-    ) -> ClampResult {
+    pub fn evaluate(&self, location: ClampId, x_m: f64, y_b_pp_m: f64) -> ClampResult {
+        let kind = location.kind();
         let s = BendingStrain::from_bending_amplitude(
             self.ps_factor_pa_per_m,
             y_b_pp_m,
@@ -161,7 +206,74 @@ impl ClampEvaluator {
     }
 }
 
-/// Label of a damper clamp side: "damper 2 inner" (toward mid-span) or "outer".
-pub fn damper_side_label(number: usize, inner: bool) -> String {
-    format!("damper {number} {}", if inner { "inner" } else { "outer" })
+/// Bending amplitudes a response model found at one damper, per unit of
+/// the balance's scale, and its power and counterweight motion.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DamperAmplitudes {
+    /// The damper's number in the case (1-based).
+    pub number: usize,
+    pub x_m: f64,
+    /// y_b peak-to-peak at 89 mm on the outer and the inner side.
+    pub y_b_pp_m: [f64; 2],
+    pub power_w: f64,
+    pub counterweight_zp_m: [f64; 2],
+}
+
+/// One resonance's report, built clamp by clamp in the order the model
+/// visits them, then finished with the balance.
+pub struct ResonanceReport<'a> {
+    evaluator: &'a ClampEvaluator,
+    clamps: Vec<ClampResult>,
+    dampers: Vec<DamperResult>,
+}
+
+impl<'a> ResonanceReport<'a> {
+    pub fn new(evaluator: &'a ClampEvaluator) -> Self {
+        ResonanceReport {
+            evaluator,
+            clamps: Vec::new(),
+            dampers: Vec::new(),
+        }
+    }
+
+    /// The suspension clamp of `end` at `x_m` with its bending amplitude.
+    pub fn suspension(&mut self, end: End, x_m: f64, y_b_pp_m: f64) {
+        self.clamps.push(
+            self.evaluator
+                .evaluate(ClampId::Suspension(end), x_m, y_b_pp_m),
+        );
+    }
+
+    /// Both sides of a damper clamp (outer first), its power and counterweights.
+    pub fn damper(&mut self, d: DamperAmplitudes) {
+        let number = d.number;
+        for (side, y_b) in [DamperSide::Outer, DamperSide::Inner]
+            .into_iter()
+            .zip(d.y_b_pp_m)
+        {
+            self.clamps.push(
+                self.evaluator
+                    .evaluate(ClampId::Damper { number, side }, d.x_m, y_b),
+            );
+        }
+        self.dampers.push(DamperResult {
+            index: number,
+            power_w: d.power_w,
+            counterweight_zp_m: d.counterweight_zp_m,
+        });
+    }
+
+    /// The result at frequency `f` with the balance found there.
+    pub fn finish(self, f: f64, y_max_zp_m: f64, balance: &Balance) -> ResonanceResult {
+        ResonanceResult {
+            frequency_hz: f,
+            wind_speed_m_s: self.evaluator.settings.speed_at(f),
+            y_max_zp_m,
+            wind_limited: balance.status == BalanceStatus::WindLimited,
+            status: balance.status,
+            clamps: self.clamps,
+            dampers: self.dampers,
+            power_w: balance.powers,
+        }
+    }
 }

@@ -4,7 +4,6 @@
 //! published exponent presets, and the physics-based Foti & Martinelli (2018) model.
 
 use std::f64::consts::PI;
-use std::sync::OnceLock;
 
 use serde::{Deserialize, Serialize};
 
@@ -54,7 +53,7 @@ impl Exponent {
     }
 }
 
-/// A named set of exponents from `data/self_damping_laws.json`.
+/// A named set of published exponents (the catalogue's presets).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SelfDampingPreset {
     pub id: String,
@@ -64,16 +63,15 @@ pub struct SelfDampingPreset {
 }
 
 impl PowerLaw {
-    /// The preset `id` with coefficient k (measured, or [`default_k`]).
-    /// A range resolves to its midpoint and an unpublished exponent must be
-    /// given in `overrides`, else the error names it.
+    /// A preset with coefficient k (measured, or [`default_k`]). A range
+    /// resolves to its midpoint and an unpublished exponent must be given in
+    /// `overrides`, else the error names it.
     pub fn from_preset(
-        id: &str,
+        preset: &SelfDampingPreset,
         k: f64,
         overrides: ExponentOverrides,
     ) -> Result<Self, AeolianError> {
         require_positive("self-damping coefficient k", k)?;
-        let preset = preset(id)?;
         Ok(Self {
             k,
             l: resolve_exponent(preset, "l", preset.l, overrides.l)?,
@@ -118,7 +116,7 @@ pub fn default_k(diameter_mm: f64, mass_kg_m: f64, rts_kn: f64) -> Result<f64, A
     let d = require_positive("conductor diameter (mm)", diameter_mm)?;
     let m = require_positive("conductor mass (kg/m)", mass_kg_m)?;
     let rts = require_positive("rated tensile strength (kN)", rts_kn)?;
-    Ok(d / (m * rts).sqrt())
+    require_positive("the default k", d / (m * rts).sqrt())
 }
 
 /// Foti & Martinelli (2018) self-damping: micro-slip where the curvature stays
@@ -257,85 +255,9 @@ impl SelfDamping {
     }
 }
 
-/// All presets of `data/self_damping_laws.json`, in file order.
-pub fn presets() -> Result<&'static [SelfDampingPreset], AeolianError> {
-    static PRESETS: OnceLock<Result<Vec<SelfDampingPreset>, AeolianError>> = OnceLock::new();
-    PRESETS
-        .get_or_init(parse_presets)
-        .as_ref()
-        .map(Vec::as_slice)
-        .map_err(Clone::clone)
-}
-
-/// One preset by id; unknown ids list the known ones.
-pub fn preset(id: &str) -> Result<&'static SelfDampingPreset, AeolianError> {
-    let all = presets()?;
-    all.iter()
-        .find(|p| p.id == id)
-        .ok_or_else(|| AeolianError::UnknownSelfDampingLaw {
-            id: id.to_string(),
-            known: all.iter().map(|p| p.id.clone()).collect(),
-        })
-}
-
-#[derive(Debug, Deserialize)]
-struct LawsFile {
-    laws: Vec<RawLaw>,
-}
-
-#[derive(Debug, Deserialize)]
-struct RawLaw {
-    id: String,
-    l: Option<RawExponent>,
-    m: Option<RawExponent>,
-    n: Option<RawExponent>,
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(untagged)]
-enum RawExponent {
-    Value(f64),
-    Range([f64; 2]),
-}
-
-impl From<Option<RawExponent>> for Exponent {
-    fn from(raw: Option<RawExponent>) -> Self {
-        match raw {
-            Some(RawExponent::Value(v)) => Self::Published(v),
-            Some(RawExponent::Range([low, high])) => Self::Range { low, high },
-            None => Self::Unpublished,
-        }
-    }
-}
-
-fn parse_presets() -> Result<Vec<SelfDampingPreset>, AeolianError> {
-    let file: LawsFile = serde_json::from_str(include_str!("../../data/self_damping_laws.json"))
-        .map_err(|e| AeolianError::EmbeddedData {
-            file: "data/self_damping_laws.json",
-            reason: e.to_string(),
-        })?;
-    Ok(file
-        .laws
-        .into_iter()
-        .map(|raw| SelfDampingPreset {
-            id: raw.id,
-            l: raw.l.into(),
-            m: raw.m.into(),
-            n: raw.n.into(),
-        })
-        .collect())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn embedded_presets_parse() {
-        let all = presets().unwrap();
-        assert_eq!(all.len(), 12);
-        assert_eq!(preset("rawlins-1983").unwrap().n, Exponent::Unpublished);
-    }
 
     #[test]
     fn zero_amplitude_dissipates_nothing() {

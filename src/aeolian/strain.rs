@@ -1,26 +1,14 @@
 //! Bending stress and strain of the outer strands near a clamp, from the
-//! bending amplitude Y_b measured 89 mm out (Poffenberger–Swart, PHYSICS.md §8),
+//! bending amplitude Y_b measured 89 mm out (Poffenberger–Swart, docs/physics.md §8),
 //! and the limits a result is judged against. This is the quantity fatigue
 //! depends on; amplitudes elsewhere in the span matter only through it.
 
 use serde::{Deserialize, Serialize};
 
 use super::{require_non_negative, require_positive, AeolianError, AluminiumLayers};
-
-/// Distance from the last point of contact at which Y_b is measured (IEEE 1966).
-pub const BENDING_AMPLITUDE_DISTANCE_M: f64 = 0.089;
-
-/// Default Young's modulus of aluminium outer strands.
-pub const ALUMINIUM_MODULUS_PA: f64 = 69e9;
-
-/// IEEE guideline strain limit, peak-to-peak (many utilities use 200 µε).
-pub const IEEE_STRAIN_LIMIT_PP_UE: f64 = 150.0;
-
-/// EPRI endurance limit of multi-layer ACSR, zero-to-peak.
-pub const EPRI_ENDURANCE_MULTI_LAYER_ZP_PA: f64 = 8.5e6;
-
-/// EPRI endurance limit of single-layer ACSR, zero-to-peak.
-pub const EPRI_ENDURANCE_SINGLE_LAYER_ZP_PA: f64 = 22.5e6;
+use crate::model::standards::{
+    EPRI_ENDURANCE_MULTI_LAYER_ZP_PA, EPRI_ENDURANCE_SINGLE_LAYER_ZP_PA, IEEE_STRAIN_LIMIT_PP_UE,
+};
 
 /// Poffenberger–Swart factor K in Pa per metre of Y_b (peak-to-peak), giving
 /// σ_a (zero-to-peak) = K·Y_b:

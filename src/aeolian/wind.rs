@@ -1,16 +1,13 @@
 //! Wind power input: how much power per metre the vortex street feeds into a
 //! standing wave of antinode amplitude Y (zero-to-peak) at frequency f, and the
 //! Strouhal law that ties f to the wind speed. p_w = β f³ D⁴ fnc(Y/D)
-//! (PHYSICS.md §5), with the CIGRE polynomial, IEC 61897 Annex C and EPRI curves.
+//! (docs/physics.md §5), with the CIGRE polynomial, IEC 61897 Annex C and EPRI curves.
 
 use std::sync::OnceLock;
 
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 use super::{require_non_negative, AeolianError};
-
-/// Default Strouhal number of a stranded conductor (PHYSICS.md §5).
-pub const DEFAULT_STROUHAL: f64 = 0.185;
 
 /// Reference turbulence intensity of the CIGRE turbulence factor β.
 pub const TURBULENCE_REFERENCE: f64 = 0.09;
@@ -89,7 +86,7 @@ pub enum PowerCurve {
     /// Measured points (Y_zp/D, fnc), interpolated log–log. Below the first
     /// point the first segment's power law is extended toward zero (p_w → 0 as
     /// Y → 0); past the last point the last value is held and flagged: no
-    /// extrapolation beyond the data (PHYSICS.md §5).
+    /// extrapolation beyond the data (docs/physics.md §5).
     Tabulated {
         id: String,
         y_over_d: Vec<f64>,
@@ -99,37 +96,6 @@ pub enum PowerCurve {
 }
 
 impl PowerCurve {
-    /// Curve by id: `cigre`, `iec-61897` or any tabulated id of
-    /// `data/wind_power_curves.json`. Unknown ids list the known ones.
-    pub fn from_id(id: &str, turbulence_intensity: f64) -> Result<Self, AeolianError> {
-        require_non_negative("turbulence intensity", turbulence_intensity)?;
-        match id {
-            "cigre" => Ok(Self::Cigre {
-                turbulence_intensity,
-            }),
-            "iec-61897" => Ok(Self::Iec61897 {
-                turbulence_intensity,
-            }),
-            _ => Self::from_data_file(id, turbulence_intensity),
-        }
-    }
-
-    fn from_data_file(id: &str, turbulence_intensity: f64) -> Result<Self, AeolianError> {
-        let tables = wind_tables()?;
-        match tables.tabulated.curves.iter().find(|c| c.id == id) {
-            Some(curve) => Self::tabulated(
-                &curve.id,
-                curve.y_over_d.clone(),
-                curve.fnc.clone(),
-                turbulence_intensity,
-            ),
-            None => Err(AeolianError::UnknownPowerCurve {
-                id: id.to_string(),
-                known: Self::known_ids()?,
-            }),
-        }
-    }
-
     /// A user-supplied tabulated curve: at least two points, Y_zp/D strictly
     /// increasing and positive, fnc positive (log–log interpolation needs it).
     pub fn tabulated(
@@ -167,13 +133,6 @@ impl PowerCurve {
         })
     }
 
-    /// Every id [`PowerCurve::from_id`] accepts.
-    pub fn known_ids() -> Result<Vec<String>, AeolianError> {
-        let mut ids = vec!["cigre".to_string(), "iec-61897".to_string()];
-        ids.extend(wind_tables()?.tabulated.curves.iter().map(|c| c.id.clone()));
-        Ok(ids)
-    }
-
     pub fn id(&self) -> &str {
         match self {
             Self::Cigre { .. } => "cigre",
@@ -195,6 +154,25 @@ impl PowerCurve {
                 ..
             } => *turbulence_intensity,
         }
+    }
+
+    /// The same curve at another turbulence intensity (a scenario's).
+    pub fn with_turbulence(&self, turbulence_intensity: f64) -> Result<Self, AeolianError> {
+        require_non_negative("turbulence intensity", turbulence_intensity)?;
+        let mut curve = self.clone();
+        match &mut curve {
+            Self::Cigre {
+                turbulence_intensity: t,
+            }
+            | Self::Iec61897 {
+                turbulence_intensity: t,
+            }
+            | Self::Tabulated {
+                turbulence_intensity: t,
+                ..
+            } => *t = turbulence_intensity,
+        }
+        Ok(curve)
     }
 
     /// The published reduced power fnc at Y_zp/D, without the turbulence factor.
@@ -379,77 +357,10 @@ fn tabulated_fnc(xs: &[f64], fs: &[f64], x: f64) -> Fnc {
     within(f_last)
 }
 
-/// `data/wind_power_curves.json`, as this module reads it: the tabulated
-/// curves. The CIGRE and IEC constants live in code (their evaluation cannot
-/// fail) and a test checks them against the file.
-#[derive(Debug, Deserialize)]
-struct WindTables {
-    tabulated: TabulatedSet,
-}
-
-#[derive(Debug, Deserialize)]
-struct TabulatedSet {
-    curves: Vec<TabulatedEntry>,
-}
-
-#[derive(Debug, Deserialize)]
-struct TabulatedEntry {
-    id: String,
-    y_over_d: Vec<f64>,
-    fnc: Vec<f64>,
-}
-
-fn wind_tables() -> Result<&'static WindTables, AeolianError> {
-    static TABLES: OnceLock<Result<WindTables, AeolianError>> = OnceLock::new();
-    TABLES
-        .get_or_init(|| {
-            serde_json::from_str(include_str!("../../data/wind_power_curves.json")).map_err(|e| {
-                AeolianError::EmbeddedData {
-                    file: "data/wind_power_curves.json",
-                    reason: e.to_string(),
-                }
-            })
-        })
-        .as_ref()
-        .map_err(Clone::clone)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn constants_match_the_embedded_table() {
-        let file: serde_json::Value =
-            serde_json::from_str(include_str!("../../data/wind_power_curves.json")).unwrap();
-        let numbers = |v: &serde_json::Value| -> Vec<f64> {
-            v.as_array()
-                .unwrap()
-                .iter()
-                .map(|x| x.as_f64().unwrap())
-                .collect()
-        };
-        let cigre = &file["cigre_polynomial"];
-        assert_eq!(
-            numbers(&cigre["coefficients_high_to_low"]),
-            CIGRE_COEFFICIENTS_HIGH_TO_LOW.to_vec()
-        );
-        assert_eq!(
-            numbers(&cigre["valid_y_over_d"]),
-            vec![0.0, CIGRE_Y_OVER_D_ZP_MAX]
-        );
-        assert_eq!(
-            numbers(&file["iec_61897_1998_annex_c"]["a"]),
-            IEC_61897_COEFFICIENTS.to_vec()
-        );
-    }
-
-    #[test]
-    fn every_tabulated_curve_is_valid() {
-        for id in PowerCurve::known_ids().unwrap() {
-            PowerCurve::from_id(&id, 0.0).unwrap();
-        }
-    }
+    use crate::model::standards::DEFAULT_STROUHAL;
 
     #[test]
     fn iec_peak_is_a_maximum_and_the_extension_is_continuous() {

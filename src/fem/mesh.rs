@@ -7,10 +7,8 @@
 use super::assembly::MAX_DOFS;
 use super::waves::loop_length_m;
 use super::FemError;
+use crate::model::standards::{BENDING_POINT_M, ELEMENTS_PER_HALF_WAVE, MESSENGER_ELEMENTS};
 use crate::model::Span;
-
-/// Distance from a clamp at which bending amplitude is defined (IEEE 1966).
-pub const BENDING_POINT_M: f64 = 0.089;
 
 /// How finely to mesh.
 #[derive(Debug, Clone, PartialEq)]
@@ -28,9 +26,9 @@ impl MeshSpec {
     pub fn for_frequency(top_frequency_hz: f64) -> Self {
         MeshSpec {
             top_frequency_hz,
-            elements_per_half_wave: 10,
+            elements_per_half_wave: ELEMENTS_PER_HALF_WAVE,
             max_element_m: None,
-            messenger_elements: 4,
+            messenger_elements: MESSENGER_ELEMENTS,
         }
     }
 }

@@ -1,15 +1,16 @@
-//! The case as the user writes it: serde types mirroring PRODUCT.md
-//! "Interfaces" field for field. Nothing here is checked beyond JSON types;
+//! The case as the user writes it: serde types mirroring docs/interfaces.md
+//! "The case" field for field. Nothing here is checked beyond JSON types;
 //! [`super::resolve_case`] validates and turns a [`Case`] into the model.
 //!
 //! Every object refuses unknown fields, so a typo (`lenght_m`) is an error
 //! with its path instead of a silently ignored value. A catalogue entry and a
 //! user's own object share one type, so both obey the same schema.
 
+use crate::aeolian::response::ClampKind;
+pub(crate) use crate::catalogue::records::{ArmData, ConductorData, DamperData};
 use crate::model::{End, Support};
 use serde::de::{self, MapAccess, Visitor};
 use serde::{Deserialize, Deserializer, Serialize};
-use std::collections::BTreeMap;
 use std::fmt;
 
 /// One span: what every operation takes.
@@ -31,7 +32,7 @@ pub struct Case {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub modes: Option<ModesRequest>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub mesh: Option<MeshSpec>,
+    pub mesh: Option<MeshOverrides>,
     /// Which response model answers (`full` by default, or `fast`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub response: Option<ResponseOptions>,
@@ -65,47 +66,6 @@ pub enum ResponseModel {
 pub enum ConductorRef {
     Id(String),
     Data(Box<ConductorData>),
-}
-
-/// A conductor record with the fields of `data/conductors.json`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ConductorData {
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub id: Option<String>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub name: Option<String>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub source: Option<String>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub note: Option<String>,
-    /// Outer diameter D.
-    #[serde(default)]
-    pub diameter_m: Option<f64>,
-    pub mass_kg_m: f64,
-    /// Minimum bending stiffness (all strands slipping).
-    pub ei_min_nm2: f64,
-    /// Maximum bending stiffness (no slip), for the Foti–Martinelli law.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub ei_max_nm2: Option<f64>,
-    /// Rated tensile strength.
-    #[serde(default)]
-    pub rts_n: Option<f64>,
-    /// d_a of the Poffenberger–Swart formula.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub outer_strand_diameter_m: Option<f64>,
-    /// E_a of the Poffenberger–Swart formula.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub outer_strand_modulus_pa: Option<f64>,
-    /// Number of aluminium layers (EPRI endurance limit: 1 or more than 1).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub aluminium_layers: Option<u32>,
-    /// α of the slip curvature χ₀ = α·T/RTS (Foti & Martinelli 2018).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub slip_curvature_alpha_per_m: Option<f64>,
-    /// Published safe bending amplitudes, keyed like `"20pct_rts"`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub safe_bending_amplitude_pp_mm: Option<BTreeMap<String, f64>>,
 }
 
 /// Span geometry, tension and supports.
@@ -230,45 +190,6 @@ pub enum DamperRef {
     Data(Box<DamperData>),
 }
 
-/// A damper record with the fields of a `data/dampers.json` entry.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct DamperData {
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub id: Option<String>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub source: Option<String>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub note: Option<String>,
-    /// Messenger axis below the conductor axis; null: defaulted.
-    #[serde(default)]
-    pub clamp_height_m: Option<f64>,
-    pub clamp_mass_kg: f64,
-    /// Null: defaulted.
-    #[serde(default)]
-    pub clamp_inertia_kg_m2: Option<f64>,
-    /// Exactly two.
-    pub arms: Vec<ArmData>,
-}
-
-/// One messenger arm with its counterweight, as in `data/dampers.json`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ArmData {
-    pub name: String,
-    pub length_m: f64,
-    pub ei_nm2: f64,
-    pub mass_kg_m: f64,
-    /// Hysteretic loss factor; null: defaulted.
-    #[serde(default)]
-    pub loss_factor: Option<f64>,
-    pub counterweight_kg: f64,
-    pub inertia_kg_m2: f64,
-    /// Counterweight centre of gravity back from the tip; absent: 0 (thesis).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub cg_offset_m: Option<f64>,
-}
-
 /// Wind band and wind power input.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -354,14 +275,6 @@ pub enum EnduranceSource {
     Epri,
 }
 
-/// A kind of clamp where bending is checked.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ClampKind {
-    Suspension,
-    Damper,
-}
-
 /// Which natural frequencies to compute.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "ModesFields")]
@@ -398,7 +311,7 @@ impl TryFrom<ModesFields> for ModesRequest {
 /// Mesh overrides.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct MeshSpec {
+pub struct MeshOverrides {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub elements_per_half_wave: Option<u32>,
     #[serde(default, skip_serializing_if = "Option::is_none")]

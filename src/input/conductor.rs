@@ -3,22 +3,19 @@
 //! into newtons.
 
 use super::case::{ConductorData, ConductorRef, Tension};
-use super::catalogue::Catalogue;
-use super::check::{known_list, Problems};
-use super::error::{join, FieldError};
-
-/// Standard gravity, used by the H/w tension form.
-pub const STANDARD_GRAVITY_M_S2: f64 = 9.80665;
+use super::error::join;
+use super::resolver::{known_list, Resolver};
+use crate::catalogue::Catalogue;
+use crate::model::standards::STANDARD_GRAVITY_M_S2;
 
 /// Look up or check a conductor. `path` is where the conductor field sits
 /// (`"conductor"` in a case). Returns the full record, its id filled in for
 /// a catalogue entry, or None after recording why.
-pub fn resolve_conductor(
+pub(crate) fn resolve_conductor(
     c: &ConductorRef,
     path: &str,
-    errors: &mut Vec<FieldError>,
+    p: &mut Resolver,
 ) -> Option<ConductorData> {
-    let mut p = Problems { errors };
     match c {
         ConductorRef::Id(id) => {
             let cat = Catalogue::get();
@@ -36,12 +33,12 @@ pub fn resolve_conductor(
                 }
             }
         }
-        ConductorRef::Data(data) => check_conductor(data, path, &mut p).then(|| (**data).clone()),
+        ConductorRef::Data(data) => check_conductor(data, path, p).then(|| (**data).clone()),
     }
 }
 
-fn check_conductor(c: &ConductorData, path: &str, p: &mut Problems) -> bool {
-    let before = p.errors.len();
+fn check_conductor(c: &ConductorData, path: &str, p: &mut Resolver) -> bool {
+    let before = p.error_count();
     let f = |name: &str| join(path, name);
     p.positive(&f("mass_kg_m"), c.mass_kg_m);
     let ei_min_ok = p.positive(&f("ei_min_nm2"), c.ei_min_nm2);
@@ -72,21 +69,19 @@ fn check_conductor(c: &ConductorData, path: &str, p: &mut Problems) -> bool {
             p.positive(&join(&f("safe_bending_amplitude_pp_mm"), key), *v);
         }
     }
-    p.errors.len() == before
+    p.error_count() == before
 }
 
 /// Tension in newtons from whichever form the case gives. `path` is the
 /// tension field (`"span.tension"`); `conductor` is None if it failed to
 /// resolve, in which case forms that need it are skipped silently (the
 /// conductor's own error is already recorded).
-pub fn resolve_tension(
+pub(crate) fn resolve_tension(
     t: &Tension,
     path: &str,
     conductor: Option<&ConductorData>,
-    assumptions: &mut Vec<String>,
-    errors: &mut Vec<FieldError>,
+    p: &mut Resolver,
 ) -> Option<f64> {
-    let mut p = Problems { errors };
     let (field, tension_n) = match *t {
         Tension::Newtons(x) => {
             let fp = join(path, "newtons");
@@ -111,7 +106,7 @@ pub fn resolve_tension(
                 return None;
             }
             let tension = 0.01 * pct * rts;
-            assumptions.push(format!(
+            p.assume(format!(
                 "{path}: {pct} % of RTS {rts} N = {tension} N, horizontal and uniform along the span"
             ));
             return Some(tension);
@@ -131,7 +126,7 @@ pub fn resolve_tension(
                 );
                 return None;
             }
-            assumptions.push(format!(
+            p.assume(format!(
                 "{path}: H/w = {c_m} m gives T = H/w · m · g = {tension:.1} N \
                  (g = {STANDARD_GRAVITY_M_S2} m/s²), horizontal and uniform along the span"
             ));

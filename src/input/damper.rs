@@ -3,41 +3,34 @@
 //! the span (position from end A, which arm faces the tower, no overlap).
 
 use super::case::{ArmData, DamperData, DamperPlacement, DamperRef};
-use super::catalogue::Catalogue;
-use super::check::{known_list, Problems};
-use super::error::{index, join, FieldError};
-use crate::model::{Arm, Damper, End, PlacedDamper};
-
-/// Messenger loss factor used when a record leaves it null.
-pub const DEFAULT_LOSS_FACTOR: f64 = 0.1;
-/// Clamp height (messenger axis below conductor axis) used when null.
-pub const DEFAULT_CLAMP_HEIGHT_M: f64 = 0.05;
-/// Clamp rotary inertia used when null.
-pub const DEFAULT_CLAMP_INERTIA_KG_M2: f64 = 0.0;
+use super::error::{index, join};
+use super::resolver::{known_list, Resolver};
+use crate::catalogue::Catalogue;
+use crate::model::placement::heavier_arm;
+use crate::model::standards::{
+    DEFAULT_CLAMP_HEIGHT_M, DEFAULT_CLAMP_INERTIA_KG_M2,
+    DEFAULT_MESSENGER_LOSS_FACTOR as DEFAULT_LOSS_FACTOR,
+};
+use crate::model::{Arm, Damper, PlacedDamper};
 
 /// Look up or check a damper and fill its null fields with the documented
 /// defaults, each recorded in `assumptions`. `path` is where the damper
 /// field sits (`"dampers[0].damper"`, `"damper"`, or `""` for a bare
-/// damper object). Returns None after recording every problem in `errors`.
-pub fn resolve_damper(
-    v: &DamperRef,
-    path: &str,
-    assumptions: &mut Vec<String>,
-    errors: &mut Vec<FieldError>,
-) -> Option<Damper> {
+/// damper object). Returns None after recording every problem.
+pub(crate) fn resolve_damper(v: &DamperRef, path: &str, p: &mut Resolver) -> Option<Damper> {
     let (data, label) = match v {
         DamperRef::Id(id) => {
             let cat = Catalogue::get();
             match cat.damper(id) {
                 Some(d) => (d, format!("damper \"{id}\"")),
                 None => {
-                    errors.push(FieldError::new(
+                    p.push(
                         if path.is_empty() { "damper" } else { path },
                         format!(
                             "unknown damper id \"{id}\"; known ids: {}",
                             known_list(&cat.damper_ids())
                         ),
-                    ));
+                    );
                     return None;
                 }
             }
@@ -51,18 +44,16 @@ pub fn resolve_damper(
             (&**d, label)
         }
     };
-    resolve_damper_data(data, path, &label, assumptions, errors)
+    resolve_damper_data(data, path, &label, p)
 }
 
 fn resolve_damper_data(
     d: &DamperData,
     path: &str,
     label: &str,
-    assumptions: &mut Vec<String>,
-    errors: &mut Vec<FieldError>,
+    p: &mut Resolver,
 ) -> Option<Damper> {
-    let before = errors.len();
-    let mut p = Problems { errors };
+    let before = p.error_count();
     let f = |name: &str| join(path, name);
 
     let clamp_height_m = match d.clamp_height_m {
@@ -71,7 +62,7 @@ fn resolve_damper_data(
             h
         }
         None => {
-            assumptions.push(format!(
+            p.assume(format!(
                 "{label}: clamp_height_m not given, {DEFAULT_CLAMP_HEIGHT_M} m assumed (the thesis value)"
             ));
             DEFAULT_CLAMP_HEIGHT_M
@@ -84,7 +75,7 @@ fn resolve_damper_data(
             j
         }
         None => {
-            assumptions.push(format!(
+            p.assume(format!(
                 "{label}: clamp_inertia_kg_m2 not given, {DEFAULT_CLAMP_INERTIA_KG_M2} assumed \
                  (clamp rotary inertia neglected, as in the thesis)"
             ));
@@ -110,7 +101,7 @@ fn resolve_damper_data(
         .enumerate()
         .map(|(i, a)| {
             let ap = index(&arms_path, i);
-            check_arm(a, &ap, &mut p);
+            check_arm(a, &ap, p);
             let loss_factor = a.loss_factor.unwrap_or_else(|| {
                 defaulted_loss.push(a.name.clone());
                 DEFAULT_LOSS_FACTOR
@@ -141,20 +132,20 @@ fn resolve_damper_data(
         );
     }
     if !defaulted_loss.is_empty() {
-        assumptions.push(format!(
+        p.assume(format!(
             "{label}: loss_factor not given for arm(s) {}, {DEFAULT_LOSS_FACTOR} assumed \
              (typical of stranded steel messengers; RTE's PoliMi models use 0.077-0.133)",
             quoted(&defaulted_loss)
         ));
     }
     if !defaulted_cg.is_empty() {
-        assumptions.push(format!(
+        p.assume(format!(
             "{label}: cg_offset_m not given for arm(s) {}, 0 assumed (counterweight centre \
              of gravity at the messenger tip, as in the thesis)",
             quoted(&defaulted_cg)
         ));
     }
-    if errors.len() != before {
+    if p.error_count() != before {
         return None;
     }
     let arms: [Arm; 2] = arms.try_into().ok()?;
@@ -167,7 +158,7 @@ fn resolve_damper_data(
     })
 }
 
-fn check_arm(a: &ArmData, path: &str, p: &mut Problems) {
+fn check_arm(a: &ArmData, path: &str, p: &mut Resolver) {
     let f = |name: &str| join(path, name);
     if a.name.trim().is_empty() {
         p.push(f("name"), "must not be empty");
@@ -199,11 +190,11 @@ fn quoted(names: &[String]) -> String {
 }
 
 /// A damper placed on the span, with where it came from in the case.
-pub(crate) struct Placed {
-    pub placed: PlacedDamper,
-    pub case_index: usize,
-    /// Span occupied by clamp and arms: [x − ℓ(−x arm), x + ℓ(+x arm)].
-    pub extent: [f64; 2],
+struct Placed {
+    placed: PlacedDamper,
+    case_index: usize,
+    /// Span occupied by clamp and arms, from end A.
+    extent: [f64; 2],
 }
 
 /// Resolve and place every damper of a case. `span_length_m` is None when
@@ -212,73 +203,104 @@ pub(crate) struct Placed {
 pub(crate) fn place_dampers(
     dampers: &[DamperPlacement],
     span_length_m: Option<f64>,
-    assumptions: &mut Vec<String>,
-    errors: &mut Vec<FieldError>,
+    p: &mut Resolver,
 ) -> (Vec<PlacedDamper>, Vec<usize>) {
     let mut placed: Vec<Placed> = Vec::new();
     for (i, entry) in dampers.iter().enumerate() {
         let path = index("dampers", i);
-        let damper = resolve_damper(&entry.damper, &join(&path, "damper"), assumptions, errors);
-        if let Some(pd) = place_one(entry, damper, &path, i, span_length_m, assumptions, errors) {
-            placed.push(pd);
+        let damper = resolve_damper(&entry.damper, &join(&path, "damper"), p);
+        if let Some(pd) = place_one(entry, damper, &path, span_length_m, p) {
+            placed.push(Placed {
+                extent: pd.extent_m(),
+                placed: pd,
+                case_index: i,
+            });
         }
     }
-    // Overlap, in case order: report the later entry against the earlier.
+    report_overlaps(&placed, p);
+    placed.sort_by(|a, b| a.placed.x_m.total_cmp(&b.placed.x_m));
+    let order = placed.iter().map(|p| p.case_index).collect();
+    (placed.into_iter().map(|p| p.placed).collect(), order)
+}
+
+/// Overlap, in case order: report the later entry against the earlier.
+fn report_overlaps(placed: &[Placed], p: &mut Resolver) {
     for j in 0..placed.len() {
         for i in 0..j {
             let (a, b) = (&placed[i], &placed[j]);
             if a.extent[0] < b.extent[1] && b.extent[0] < a.extent[1] {
-                errors.push(FieldError::new(
+                p.push(
                     join(&index("dampers", b.case_index), "distance_m"),
                     format!(
                         "overlaps dampers[{}]: this damper spans x = {:.4}..{:.4} m, \
                          that one x = {:.4}..{:.4} m (clamp position ± arm lengths, from end A)",
                         a.case_index, b.extent[0], b.extent[1], a.extent[0], a.extent[1]
                     ),
-                ));
+                );
             }
         }
     }
-    placed.sort_by(|a, b| a.placed.x_m.total_cmp(&b.placed.x_m));
-    let order = placed.iter().map(|p| p.case_index).collect();
-    (placed.into_iter().map(|p| p.placed).collect(), order)
 }
 
+/// One case entry placed: distance checked, outer arm chosen, then the
+/// arms kept inside the span.
 fn place_one(
     entry: &DamperPlacement,
     damper: Option<Damper>,
     path: &str,
-    case_index: usize,
     span_length_m: Option<f64>,
-    assumptions: &mut Vec<String>,
-    errors: &mut Vec<FieldError>,
-) -> Option<Placed> {
-    let mut p = Problems { errors };
-    let dist_path = join(path, "distance_m");
-    let d = entry.distance_m;
-    let mut dist_ok = p.finite(&dist_path, d);
-    if dist_ok {
-        match span_length_m {
-            Some(l) if !(d > 0.0 && d < l) => {
-                p.push(
-                    dist_path.clone(),
-                    format!("must lie inside the span, in (0, {l}) m, got {d}"),
-                );
-                dist_ok = false;
-            }
-            None if d <= 0.0 => {
-                p.push(dist_path.clone(), format!("must be positive, got {d}"));
-                dist_ok = false;
-            }
-            _ => {}
-        }
-    }
+    p: &mut Resolver,
+) -> Option<PlacedDamper> {
+    let dist_ok = check_distance(
+        entry.distance_m,
+        &join(path, "distance_m"),
+        span_length_m,
+        p,
+    );
     let damper = damper?;
+    let outer = outer_arm(entry, &damper, path, p)?;
+    let l = span_length_m?;
+    if !dist_ok {
+        return None;
+    }
+    let placed = PlacedDamper::at(damper, entry.end, entry.distance_m, l, outer);
+    check_arms_inside(&placed, entry, outer, &join(path, "distance_m"), l, p).then_some(placed)
+}
 
-    let outer = match &entry.outer_arm {
-        Some(name) => match damper.arms.iter().position(|a| &a.name == name) {
-            Some(k) => k,
-            None => {
+/// The distance is finite and inside the span (or positive when the span
+/// length is unknown).
+fn check_distance(d: f64, dist_path: &str, span_length_m: Option<f64>, p: &mut Resolver) -> bool {
+    if !p.finite(dist_path, d) {
+        return false;
+    }
+    match span_length_m {
+        Some(l) if !(d > 0.0 && d < l) => {
+            p.push(
+                dist_path,
+                format!("must lie inside the span, in (0, {l}) m, got {d}"),
+            );
+            false
+        }
+        None if d <= 0.0 => {
+            p.push(dist_path, format!("must be positive, got {d}"));
+            false
+        }
+        _ => true,
+    }
+}
+
+/// The arm facing the tower: the one the case names, or by practice the
+/// heavier counterweight (recorded as an assumption).
+fn outer_arm(
+    entry: &DamperPlacement,
+    damper: &Damper,
+    path: &str,
+    p: &mut Resolver,
+) -> Option<usize> {
+    match &entry.outer_arm {
+        Some(name) => {
+            let found = damper.arms.iter().position(|a| &a.name == name);
+            if found.is_none() {
                 p.push(
                     join(path, "outer_arm"),
                     format!(
@@ -286,11 +308,11 @@ fn place_one(
                         damper.arms[0].name, damper.arms[1].name
                     ),
                 );
-                return None;
             }
-        },
+            found
+        }
         None => {
-            let k = default_outer_arm(&damper);
+            let k = heavier_arm(damper);
             let [a, b] = &damper.arms;
             let why = if a.counterweight_kg == b.counterweight_kg {
                 "equal counterweights: the longer arm".to_string()
@@ -300,47 +322,40 @@ fn place_one(
                     damper.arms[k].counterweight_kg
                 )
             };
-            assumptions.push(format!(
+            p.assume(format!(
                 "{path}.outer_arm: not given; arm \"{}\" ({why}) faces the tower at end {:?}, \
                  as is usual practice",
                 damper.arms[k].name, entry.end
             ));
-            k
+            Some(k)
         }
-    };
-    let l = span_length_m?;
-    if !dist_ok {
-        return None;
     }
-    // The outer arm points toward the tower of the named end.
-    let (x_m, outer_sign) = match entry.end {
-        End::A => (d, -1.0),
-        End::B => (l - d, 1.0),
-    };
-    let mut arm_sign = [-outer_sign; 2];
-    arm_sign[outer] = outer_sign;
-    let reach = |sign: f64| {
-        damper
-            .arms
-            .iter()
-            .zip(arm_sign)
-            .filter(|(_, s)| *s == sign)
-            .map(|(a, _)| a.length_m)
-            .fold(0.0, f64::max)
-    };
-    let extent = [x_m - reach(-1.0), x_m + reach(1.0)];
-    let outer_len = damper.arms[outer].length_m;
-    let inner_len = damper.arms[1 - outer].length_m;
+}
+
+/// Neither arm reaches past a clamp: the outer arm stays short of the
+/// suspension clamp, the inner arm short of the far end.
+fn check_arms_inside(
+    placed: &PlacedDamper,
+    entry: &DamperPlacement,
+    outer: usize,
+    dist_path: &str,
+    l: f64,
+    p: &mut Resolver,
+) -> bool {
+    let d = entry.distance_m;
+    let arms = &placed.damper.arms;
+    let outer_len = arms[outer].length_m;
+    let inner_len = arms[1 - outer].length_m;
     if d <= outer_len {
         p.push(
             dist_path,
             format!(
                 "the outer arm \"{}\" ({outer_len} m) would reach past the suspension clamp \
                  at end {:?}: distance_m must exceed {outer_len} m, got {d}",
-                damper.arms[outer].name, entry.end
+                arms[outer].name, entry.end
             ),
         );
-        return None;
+        return false;
     }
     if d + inner_len >= l {
         p.push(
@@ -348,12 +363,13 @@ fn place_one(
             format!(
                 "the inner arm \"{}\" ({inner_len} m) would reach past the far end of the \
                  {l} m span",
-                damper.arms[1 - outer].name
+                arms[1 - outer].name
             ),
         );
-        return None;
+        return false;
     }
     // Guards rounding on extreme spans, where L − d can round to L.
+    let extent = placed.extent_m();
     if !(extent[0] > 0.0 && extent[1] < l) {
         p.push(
             dist_path,
@@ -362,25 +378,7 @@ fn place_one(
                 extent[0], extent[1]
             ),
         );
-        return None;
+        return false;
     }
-    Some(Placed {
-        placed: PlacedDamper {
-            damper,
-            x_m,
-            arm_sign,
-        },
-        case_index,
-        extent,
-    })
-}
-
-/// The arm that faces the tower when the case does not say: the heavier
-/// counterweight (practice); with equal counterweights the longer arm, then
-/// the first.
-pub fn default_outer_arm(d: &Damper) -> usize {
-    let [a, b] = &d.arms;
-    let second = b.counterweight_kg > a.counterweight_kg
-        || (b.counterweight_kg == a.counterweight_kg && b.length_m > a.length_m);
-    usize::from(second)
+    true
 }

@@ -3,10 +3,9 @@
 //! range, checked and resolved to a [`model::Damper`] with its assumptions.
 
 use super::case::{DamperData, DamperRef};
-use super::check::Problems;
 use super::damper::resolve_damper;
-use super::error::{from_value, parse_object_as, parse_value, FieldError, InputError, ROOT_PATH};
-use super::resolve::dedup;
+use super::error::{from_value, parse_object_as, parse_value, FieldError, InputError};
+use super::resolver::{dedup, Resolver};
 use crate::model;
 use serde::{Deserialize, Serialize};
 
@@ -58,16 +57,12 @@ fn resolve_impedance_at(
     input: &ImpedanceInput,
     damper_path: &str,
 ) -> Result<ImpedanceRequest, InputError> {
-    let mut errors = Vec::new();
-    let mut assumptions = Vec::new();
-    let damper = resolve_damper(&input.damper, damper_path, &mut assumptions, &mut errors);
-    let mut p = Problems {
-        errors: &mut errors,
-    };
+    let mut p = Resolver::new();
+    let damper = resolve_damper(&input.damper, damper_path, &mut p);
     let from_hz = input.from_hz.unwrap_or(DEFAULT_IMPEDANCE_FROM_HZ);
     let to_hz = input.to_hz.unwrap_or(DEFAULT_IMPEDANCE_TO_HZ);
     if input.from_hz.is_none() || input.to_hz.is_none() {
-        assumptions.push(format!(
+        p.assume(format!(
             "frequency range: {from_hz}-{to_hz} Hz ({} defaulted)",
             match (input.from_hz, input.to_hz) {
                 (None, None) => "from_hz and to_hz",
@@ -95,30 +90,20 @@ fn resolve_impedance_at(
             n
         }
         None => {
-            assumptions.push(format!(
+            p.assume(format!(
                 "points: not given, {DEFAULT_IMPEDANCE_POINTS} frequencies"
             ));
             DEFAULT_IMPEDANCE_POINTS
         }
     };
-    match damper {
-        Some(damper) if errors.is_empty() => Ok(ImpedanceRequest {
-            damper,
-            from_hz,
-            to_hz,
-            points,
-            assumptions: dedup(assumptions),
-        }),
-        _ => {
-            if errors.is_empty() {
-                errors.push(FieldError::new(
-                    ROOT_PATH,
-                    "the request could not be resolved",
-                ));
-            }
-            Err(InputError::Invalid(errors))
-        }
-    }
+    let (damper, assumptions) = p.finish(damper, "the request")?;
+    Ok(ImpedanceRequest {
+        damper,
+        from_hz,
+        to_hz,
+        points,
+        assumptions: dedup(assumptions),
+    })
 }
 
 /// The CLI's argument (or the contents of the file it names): a full

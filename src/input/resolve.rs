@@ -1,19 +1,28 @@
-//! Validation and resolution of a whole case into the model: every part is
-//! checked even after an earlier one failed, so the user gets the complete
-//! list of problems with their paths in one answer.
+//! Validation and resolution of a whole request into what the computation
+//! needs: a case into the model ([`resolve_case`]), and for the operations
+//! that need more, the energy balance's settings ([`ResponseCase`]) or the
+//! whole optimisation problem ([`OptimisationCase`]). Every part is checked
+//! even after an earlier one failed, so the user gets the complete list of
+//! problems with their paths in one answer; the CLI, the synchronous routes
+//! and job submission all go through these, so none can accept what another
+//! refuses.
 
-use super::case::Case;
-use super::case::ConductorData;
-use super::case::{ModesRequest, ResponseModel};
-use super::check::Problems;
+use super::balance_settings::aeolian_settings;
+use super::case::{Case, ConductorData, ModesRequest, ResponseModel};
 use super::conductor::{resolve_conductor, resolve_tension};
 use super::damper::place_dampers;
-use super::error::{FieldError, InputError};
+use super::error::InputError;
+use super::resolver::{dedup, Resolver};
+use super::search::resolve_search;
 use super::settings::{
     resolve_limit, resolve_mesh, resolve_modes, resolve_self_damping, resolve_wind, LimitInput,
-    MeshOptions, SelfDampingInput, WindInput,
+    SelfDampingInput, WindInput,
 };
+use crate::aeolian::settings::AeolianSettings;
+use crate::fem::mesh::MeshSpec;
+use crate::model::standards::REPORT_BAND_POINTS;
 use crate::model::{self, Support};
+use crate::optimise::Problem;
 
 /// Longest span accepted, far beyond any built (about 5 km).
 pub const MAX_SPAN_LENGTH_M: f64 = 100_000.0;
@@ -31,7 +40,9 @@ pub struct ResolvedCase {
     pub self_damping: SelfDampingInput,
     pub limit: LimitInput,
     pub modes: ModesRequest,
-    pub mesh: MeshOptions,
+    /// The mesh asked for; its `top_frequency_hz` is a floor (0: none) that
+    /// an operation raises to the top of its band.
+    pub mesh: MeshSpec,
     /// Which response model, and the fast model's frequency count.
     pub response_model: ResponseModel,
     pub response_points: usize,
@@ -39,124 +50,170 @@ pub struct ResolvedCase {
     pub assumptions: Vec<String>,
 }
 
+impl ResolvedCase {
+    /// The 1-based number in the case of each damper of `span.dampers`.
+    pub fn damper_numbers(&self) -> Vec<usize> {
+        self.damper_case_indices.iter().map(|i| i + 1).collect()
+    }
+}
+
 /// Check a case and resolve it, reporting every problem found.
 pub fn resolve_case(case: &Case) -> Result<ResolvedCase, InputError> {
-    let mut errors: Vec<FieldError> = Vec::new();
-    let mut assumptions: Vec<String> = Vec::new();
+    let mut p = Resolver::new();
+    let resolved = resolve_case_in(case, &mut p);
+    let (mut resolved, assumptions) = p.finish(resolved, "the case")?;
+    resolved.assumptions = dedup(assumptions);
+    Ok(resolved)
+}
 
-    let conductor = resolve_conductor(&case.conductor, "conductor", &mut errors);
-
-    let length_m = {
-        let mut p = Problems {
-            errors: &mut errors,
-        };
-        let l = case.span.length_m;
-        let ok = p.positive("span.length_m", l);
-        if ok && l > MAX_SPAN_LENGTH_M {
-            p.push(
-                "span.length_m",
-                format!(
-                    "must not exceed {MAX_SPAN_LENGTH_M} m (the longest overhead spans are \
-                     about 5 km), got {l}"
-                ),
-            );
-            None
-        } else {
-            ok.then_some(l)
-        }
-    };
-    let tension_n = resolve_tension(
-        &case.span.tension,
-        "span.tension",
-        conductor.as_ref(),
-        &mut assumptions,
-        &mut errors,
-    );
+fn resolve_case_in(case: &Case, p: &mut Resolver) -> Option<ResolvedCase> {
+    let conductor = resolve_conductor(&case.conductor, "conductor", p);
+    let length_m = span_length(case.span.length_m, p);
+    let tension_n = resolve_tension(&case.span.tension, "span.tension", conductor.as_ref(), p);
     let supports = match case.span.supports {
         Some(s) => s.ends(),
         None => {
-            assumptions.push(
-                "span.supports: not given, both ends clamped (suspension clamps) assumed".into(),
-            );
+            p.assume("span.supports: not given, both ends clamped (suspension clamps) assumed");
             [Support::Clamped; 2]
         }
     };
-    let (dampers, damper_case_indices) =
-        place_dampers(&case.dampers, length_m, &mut assumptions, &mut errors);
-
-    let wind = resolve_wind(case.wind.as_ref(), "wind", &mut assumptions, &mut errors);
+    let (dampers, damper_case_indices) = place_dampers(&case.dampers, length_m, p);
+    let wind = resolve_wind(case.wind.as_ref(), "wind", p);
     let self_damping = resolve_self_damping(
         case.self_damping.as_ref(),
         "self_damping",
         conductor.as_ref(),
-        &mut assumptions,
-        &mut errors,
+        p,
     );
-    let limit = resolve_limit(
-        case.limit.as_ref(),
-        "limit",
-        conductor.as_ref(),
-        &mut assumptions,
-        &mut errors,
-    );
-    let modes = resolve_modes(case.modes.as_ref(), "modes", &mut assumptions, &mut errors);
-    let mesh = resolve_mesh(case.mesh.as_ref(), "mesh", &mut assumptions, &mut errors);
+    let limit = resolve_limit(case.limit.as_ref(), "limit", conductor.as_ref(), p);
+    let modes = resolve_modes(case.modes.as_ref(), "modes", p);
+    let mesh = resolve_mesh(case.mesh.as_ref(), "mesh", p);
     let options = case.response.clone().unwrap_or_default();
     let response_model = options.model.unwrap_or(ResponseModel::Full);
-    let response_points = options.points.unwrap_or(120);
+    let response_points = options.points.unwrap_or(REPORT_BAND_POINTS);
     if !(2..=5000).contains(&response_points) {
-        errors.push(FieldError::new(
+        p.push(
             "response.points",
             format!("must lie in 2..=5000, got {response_points}"),
-        ));
+        );
     }
-
-    let resolved = (|| {
-        let conductor = conductor?;
-        Some(ResolvedCase {
-            span: model::Span {
-                length_m: length_m?,
-                tension_n: tension_n?,
-                supports,
-                conductor: model::Conductor {
-                    mass_kg_m: conductor.mass_kg_m,
-                    ei_min_nm2: conductor.ei_min_nm2,
-                    diameter_m: conductor.diameter_m,
-                },
-                dampers,
+    let conductor = conductor?;
+    Some(ResolvedCase {
+        span: model::Span {
+            length_m: length_m?,
+            tension_n: tension_n?,
+            supports,
+            conductor: model::Conductor {
+                mass_kg_m: conductor.mass_kg_m,
+                ei_min_nm2: conductor.ei_min_nm2,
+                diameter_m: conductor.diameter_m,
             },
-            conductor,
-            damper_case_indices,
-            wind: wind?,
-            self_damping: self_damping?,
-            limit: limit?,
-            modes: modes?,
-            mesh: mesh?,
-            response_model,
-            response_points,
-            assumptions: dedup(assumptions),
-        })
-    })();
-    match resolved {
-        Some(r) if errors.is_empty() => Ok(r),
-        _ => {
-            if errors.is_empty() {
-                // Every None above records an error; keep the promise anyway.
-                errors.push(FieldError::new(
-                    super::error::ROOT_PATH,
-                    "the case could not be resolved",
-                ));
-            }
-            Err(InputError::Invalid(errors))
-        }
-    }
+            dampers,
+        },
+        conductor,
+        damper_case_indices,
+        wind: wind?,
+        self_damping: self_damping?,
+        limit: limit?,
+        modes: modes?,
+        mesh: mesh?,
+        response_model,
+        response_points,
+        assumptions: Vec::new(),
+    })
 }
 
-/// Drop repeated lines (a catalogue damper used twice), keeping the order.
-pub(crate) fn dedup(lines: Vec<String>) -> Vec<String> {
-    let mut seen = std::collections::HashSet::new();
-    lines
-        .into_iter()
-        .filter(|l| seen.insert(l.clone()))
-        .collect()
+fn span_length(l: f64, p: &mut Resolver) -> Option<f64> {
+    let ok = p.positive("span.length_m", l);
+    if ok && l > MAX_SPAN_LENGTH_M {
+        p.push(
+            "span.length_m",
+            format!(
+                "must not exceed {MAX_SPAN_LENGTH_M} m (the longest overhead spans are \
+                 about 5 km), got {l}"
+            ),
+        );
+        return None;
+    }
+    ok.then_some(l)
+}
+
+/// A case ready for the aeolian response.
+#[derive(Debug, Clone)]
+pub struct ResponseCase {
+    pub case: ResolvedCase,
+    pub settings: AeolianSettings,
+    /// The case's mesh with its top frequency raised to the band's top.
+    pub mesh: MeshSpec,
+    /// The case's assumptions, then those of the settings.
+    pub assumptions: Vec<String>,
+}
+
+/// Parse and resolve a response request.
+pub fn load_response(json: &str) -> Result<ResponseCase, InputError> {
+    response_case(super::load_case(json)?)
+}
+
+/// The energy balance's settings of a resolved case.
+pub fn response_case(case: ResolvedCase) -> Result<ResponseCase, InputError> {
+    let mut p = Resolver::new();
+    let settings = aeolian_settings(&case, &mut p);
+    let (settings, extra) = p.finish(settings, "the case")?;
+    let mut mesh = case.mesh.clone();
+    mesh.top_frequency_hz = mesh.top_frequency_hz.max(settings.band_hz()[1]);
+    let mut assumptions = case.assumptions.clone();
+    assumptions.extend(extra);
+    Ok(ResponseCase {
+        case,
+        settings,
+        mesh,
+        assumptions,
+    })
+}
+
+/// An optimisation request ready to run.
+pub struct OptimisationCase {
+    pub case: ResolvedCase,
+    pub problem: Problem,
+    /// The case's, the settings' and the search's assumptions, in that order.
+    pub assumptions: Vec<String>,
+}
+
+/// Parse and resolve an optimisation request: the case, its settings, the
+/// search and every scenario. Whatever would make the job fail before it
+/// computes is refused here.
+pub fn load_optimisation(json: &str) -> Result<OptimisationCase, InputError> {
+    let raw = super::parse_case(json)?;
+    let case = resolve_case(&raw)?;
+    let mut p = Resolver::new();
+    if !case.span.dampers.is_empty() {
+        p.assume("dampers: the case's dampers are ignored by the optimiser (they only name default candidates)");
+    }
+    let base = aeolian_settings(&case, &mut p);
+    let (base, settings_notes) = p.finish(base, "the case")?;
+    let mut p = Resolver::new();
+    let search = resolve_search(&raw, &case, &base, &mut p)?;
+    let (search, search_notes) = p.finish(search, "the search")?;
+    let mut mesh = case.mesh.clone();
+    let top = search
+        .scenarios
+        .iter()
+        .map(|s| s.settings.band_hz()[1])
+        .fold(0.0, f64::max);
+    mesh.top_frequency_hz = mesh.top_frequency_hz.max(top);
+    let mut span = case.span.clone();
+    span.dampers.clear();
+    let mut assumptions = case.assumptions.clone();
+    assumptions.extend(settings_notes);
+    assumptions.extend(search_notes);
+    Ok(OptimisationCase {
+        problem: Problem {
+            span,
+            spec: search.spec,
+            scenarios: search.scenarios,
+            mesh,
+        },
+        case,
+        assumptions,
+    })
 }

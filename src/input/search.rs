@@ -1,15 +1,23 @@
-//! The optimiser's search space (PRODUCT.md "optimisation request"): how many
-//! dampers per end, where, which models or which counterweight mass split,
-//! orientation, and the scenarios the design must survive. Every field is
-//! optional; each default is written to `assumptions`.
+//! The optimiser's search space (docs/interfaces.md "optimisation request"):
+//! how many dampers per end, where, which models or which counterweight mass
+//! split, orientation, and the scenarios the design must survive, resolved
+//! into the optimiser's own types. Every field is optional; each default is
+//! written to the assumptions.
 
+use super::balance_settings::self_damping_law;
 use super::case::{Case, DamperRef, SelfDampingSpec};
-use super::check::Problems;
 use super::damper::resolve_damper;
-use super::error::{from_value, FieldError, InputError};
+use super::error::{from_value, FieldError, InputError, ROOT_PATH};
 use super::resolve::ResolvedCase;
+use super::resolver::Resolver;
 use super::settings::{resolve_self_damping, SelfDampingInput};
+use crate::aeolian::fast::band_grid;
+use crate::aeolian::settings::AeolianSettings;
+use crate::model::standards::SEARCH_BAND_POINTS;
 use crate::model::Damper;
+use crate::optimise::default_distance_m;
+use crate::optimise::objective::ScenarioModel;
+use crate::optimise::spec::{Candidates, Orientation, SearchSpec};
 use serde::{Deserialize, Serialize};
 
 /// Most scenarios one optimisation may ask for (the product of the lists).
@@ -26,7 +34,7 @@ pub struct SearchInput {
     pub dampers: Option<DamperChoiceInput>,
     pub mirror_ends: Option<bool>,
     /// "search" (default: try both arms toward the tower) or "heavier_outer".
-    pub orientation: Option<String>,
+    pub orientation: Option<Orientation>,
     pub scenarios: Option<ScenarioInput>,
     pub margin: Option<f64>,
     pub seed: Option<u64>,
@@ -63,66 +71,27 @@ pub struct ScenarioInput {
     pub self_damping: Option<Vec<String>>,
 }
 
-/// What each damper slot may be.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Candidates {
-    /// One of these models.
-    Models(Vec<Damper>),
-    /// The base damper with its two counterweights re-split: total mass in
-    /// `total_kg`, heavier/lighter ratio in `ratio`.
-    MassSplit {
-        base: Box<Damper>,
-        total_kg: [f64; 2],
-        ratio: [f64; 2],
-    },
+/// What the search resolves to: the optimiser's specification and its
+/// scenarios, each with the energy-balance settings it is judged by.
+pub(crate) struct ResolvedSearch {
+    pub spec: SearchSpec,
+    pub scenarios: Vec<ScenarioModel>,
 }
 
-/// One condition the design must survive.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Scenario {
-    pub label: String,
-    pub tension_n: f64,
-    pub strouhal: f64,
-    pub turbulence_intensity: f64,
-    pub self_damping: SelfDampingInput,
-}
-
-#[derive(Debug, Clone, PartialEq)]
-pub struct SearchSpec {
-    pub max_per_end: usize,
-    /// None: the optimiser derives it from the loop lengths.
-    pub distance_m: Option<[f64; 2]>,
-    pub min_spacing_m: f64,
-    pub candidates: Candidates,
-    pub mirror_ends: bool,
-    /// Whether the optimiser chooses which arm faces the tower.
-    pub search_orientation: bool,
-    pub scenarios: Vec<Scenario>,
-    pub margin: f64,
-    pub seed: u64,
-    pub particles: usize,
-    pub iterations: usize,
-    pub verify: bool,
-}
-
-/// Resolves `case.search` against the resolved case.
-pub fn resolve_search(
+/// Resolves `case.search` against the resolved case and its settings.
+pub(crate) fn resolve_search(
     case: &Case,
     resolved: &ResolvedCase,
-    assumptions: &mut Vec<String>,
-) -> Result<SearchSpec, InputError> {
+    base: &AeolianSettings,
+    p: &mut Resolver,
+) -> Result<Option<ResolvedSearch>, InputError> {
     let input: SearchInput = match &case.search {
         None => SearchInput::default(),
         Some(v) => from_value(v.clone()).map_err(|e| prefix(e, "search"))?,
     };
-    let mut errors: Vec<FieldError> = Vec::new();
-    let mut note = |s: String| assumptions.push(s);
-    let mut p = Problems {
-        errors: &mut errors,
-    };
-
+    let before = p.error_count();
     let max_per_end = input.max_per_end.unwrap_or_else(|| {
-        note("search.max_per_end: not given, 3 assumed".into());
+        p.assume("search.max_per_end: not given, 3 assumed");
         3
     });
     if max_per_end > MAX_PER_END {
@@ -131,136 +100,22 @@ pub fn resolve_search(
             format!("at most {MAX_PER_END} dampers per end"),
         );
     }
-
-    let mut local_notes = Vec::new();
-    let candidates = match &input.dampers {
-        Some(DamperChoiceInput::Models(list)) => {
-            if list.is_empty() {
-                p.push("search.dampers", "give at least one damper model");
-            }
-            let models: Vec<Damper> = list
-                .iter()
-                .enumerate()
-                .filter_map(|(i, d)| {
-                    resolve_damper(
-                        d,
-                        &format!("search.dampers[{i}]"),
-                        &mut local_notes,
-                        p.errors,
-                    )
-                })
-                .collect();
-            Candidates::Models(models)
-        }
-        Some(DamperChoiceInput::Split { mass_split }) => {
-            let base = resolve_damper(
-                &mass_split.base,
-                "search.dampers.mass_split.base",
-                &mut local_notes,
-                p.errors,
-            );
-            let [a, b] = mass_split.total_kg;
-            if !(a.is_finite() && b.is_finite() && a > 0.0 && a <= b) {
-                p.push(
-                    "search.dampers.mass_split.total_kg",
-                    format!("must satisfy 0 < lo <= hi, got [{a}, {b}]"),
-                );
-            }
-            let [r1, r2] = mass_split.ratio;
-            if !(r1.is_finite() && r2.is_finite() && r1 > 0.0 && r1 <= r2) {
-                p.push(
-                    "search.dampers.mass_split.ratio",
-                    format!("must satisfy 0 < lo <= hi, got [{r1}, {r2}]"),
-                );
-            }
-            match base {
-                Some(base) => Candidates::MassSplit {
-                    base: Box::new(base),
-                    total_kg: [a, b],
-                    ratio: [r1, r2],
-                },
-                None => Candidates::Models(Vec::new()),
-            }
-        }
-        None => {
-            let mut models: Vec<Damper> = Vec::new();
-            for d in &resolved.span.dampers {
-                if !models.iter().any(|m| m == &d.damper) {
-                    models.push(d.damper.clone());
-                }
-            }
-            if models.is_empty() {
-                let d = resolve_damper(
-                    &DamperRef::Id("thesis-4r".into()),
-                    "search.dampers",
-                    &mut local_notes,
-                    p.errors,
-                );
-                models.extend(d);
-                note("search.dampers: not given and the case has no dampers: catalogue \"thesis-4r\" assumed".into());
-            } else {
-                note("search.dampers: not given, the models of the case's dampers are the candidates".into());
-            }
-            Candidates::Models(models)
-        }
-    };
-    assumptions.extend(local_notes);
-    let mut note = |s: String| assumptions.push(s);
-
-    let longest_arm = match &candidates {
-        Candidates::Models(m) => m
-            .iter()
-            .flat_map(|d| d.arms.iter().map(|a| a.length_m))
-            .fold(0.0, f64::max),
-        Candidates::MassSplit { base, .. } => {
-            base.arms.iter().map(|a| a.length_m).fold(0.0, f64::max)
-        }
-    };
-    let span = &resolved.span;
-    // The default range needs the loop length, physics the optimiser layer owns.
-    let distance_m = input.distance_m.map(|[a, b]| {
-        if !(a.is_finite() && b.is_finite() && a > 0.0 && a < b && b < 0.5 * span.length_m) {
-            p.push(
-                "search.distance_m",
-                format!("must satisfy 0 < min < max < half the span, got [{a}, {b}]"),
-            );
-        }
-        [a, b]
-    });
-    let min_spacing_m = match input.min_spacing_m {
-        Some(s) => {
-            p.positive("search.min_spacing_m", s);
-            s.max(2.0 * longest_arm)
-        }
-        None => {
-            let s = (2.0 * longest_arm + 0.1).max(0.5);
-            note(format!("search.min_spacing_m: not given, {s:.2} m assumed (two arm lengths plus clearance)"));
-            s
-        }
-    };
+    let candidates = candidates(input.dampers.as_ref(), resolved, p);
+    let given_distance_m = input
+        .distance_m
+        .map(|d| check_distance_range(d, resolved.span.length_m, p));
+    let min_spacing_m = min_spacing_m(input.min_spacing_m, candidates.longest_arm_m(), p);
     let mirror_ends = input.mirror_ends.unwrap_or_else(|| {
-        note("search.mirror_ends: not given, true assumed (end B mirrors end A)".into());
+        p.assume("search.mirror_ends: not given, true assumed (end B mirrors end A)");
         true
     });
-    let search_orientation = match input.orientation.as_deref() {
-        None | Some("search") => true,
-        Some("heavier_outer") => false,
-        Some(other) => {
-            p.push(
-                "search.orientation",
-                format!("\"search\" or \"heavier_outer\", got \"{other}\""),
-            );
-            true
-        }
-    };
     let margin = input.margin.unwrap_or_else(|| {
-        note("search.margin: not given, 0.1 assumed".into());
+        p.assume("search.margin: not given, 0.1 assumed");
         0.1
     });
     if !(0.0..1.0).contains(&margin) {
         p.push("search.margin", format!("must lie in [0, 1), got {margin}"));
     }
-    let seed = input.seed.unwrap_or(1);
     let particles = input.particles.unwrap_or(24);
     let iterations = input.iterations.unwrap_or(25);
     if !(4..=500).contains(&particles) {
@@ -269,31 +124,161 @@ pub fn resolve_search(
     if !(1..=1000).contains(&iterations) {
         p.push("search.iterations", "must lie in 1..=1000");
     }
+    let scenarios = scenarios(
+        &input.scenarios.clone().unwrap_or_default(),
+        resolved,
+        base,
+        p,
+    );
+    if p.error_count() != before {
+        return Ok(None);
+    }
+    let distance_m =
+        given_distance_m.unwrap_or_else(|| default_distance(resolved, &candidates, &scenarios, p));
+    Ok(Some(ResolvedSearch {
+        spec: SearchSpec {
+            max_per_end,
+            distance_m,
+            min_spacing_m,
+            candidates,
+            mirror_ends,
+            orientation: input.orientation.unwrap_or(Orientation::Search),
+            margin,
+            seed: input.seed.unwrap_or(1),
+            particles,
+            iterations,
+            verify: input.verify.unwrap_or(true),
+        },
+        scenarios,
+    }))
+}
 
-    // Scenarios: the product of the lists; an absent list keeps the case's value.
-    let sc = input.scenarios.clone().unwrap_or_default();
-    let rts = resolved.conductor.rts_n;
-    let tensions: Vec<(String, f64)> = match &sc.tension_rts_percent {
-        None => vec![(String::new(), span.tension_n)],
-        Some(list) => list
-            .iter()
-            .enumerate()
-            .filter_map(|(i, &pct)| {
-                let path = format!("search.scenarios.tension_rts_percent[{i}]");
-                match rts {
-                    None => {
-                        p.push(path, "needs conductor.rts_n");
-                        None
-                    }
-                    Some(_) if !(pct > 0.0 && pct < 100.0) => {
-                        p.push(path, format!("must lie in (0, 100), got {pct}"));
-                        None
-                    }
-                    Some(r) => Some((format!("{pct} % RTS"), r * pct / 100.0)),
+/// The candidate dampers: the models listed, a mass split of a base, or by
+/// default the models of the case's dampers (the thesis damper if none).
+fn candidates(
+    choice: Option<&DamperChoiceInput>,
+    resolved: &ResolvedCase,
+    p: &mut Resolver,
+) -> Candidates {
+    match choice {
+        Some(DamperChoiceInput::Models(list)) => {
+            if list.is_empty() {
+                p.push("search.dampers", "give at least one damper model");
+            }
+            Candidates::Models(
+                list.iter()
+                    .enumerate()
+                    .filter_map(|(i, d)| resolve_damper(d, &format!("search.dampers[{i}]"), p))
+                    .collect(),
+            )
+        }
+        Some(DamperChoiceInput::Split { mass_split }) => mass_split_candidates(mass_split, p),
+        None => {
+            let mut models: Vec<Damper> = Vec::new();
+            for d in &resolved.span.dampers {
+                if !models.iter().any(|m| m == &d.damper) {
+                    models.push(d.damper.clone());
                 }
-            })
-            .collect(),
-    };
+            }
+            if models.is_empty() {
+                let (d, deferred) = p.deferring(|p| {
+                    resolve_damper(&DamperRef::Id("thesis-4r".into()), "search.dampers", p)
+                });
+                models.extend(d);
+                p.assume("search.dampers: not given and the case has no dampers: catalogue \"thesis-4r\" assumed");
+                for line in deferred {
+                    p.assume(line);
+                }
+            } else {
+                p.assume("search.dampers: not given, the models of the case's dampers are the candidates");
+            }
+            Candidates::Models(models)
+        }
+    }
+}
+
+fn mass_split_candidates(split: &MassSplitInput, p: &mut Resolver) -> Candidates {
+    let base = resolve_damper(&split.base, "search.dampers.mass_split.base", p);
+    let [a, b] = split.total_kg;
+    if !(a.is_finite() && b.is_finite() && a > 0.0 && a <= b) {
+        p.push(
+            "search.dampers.mass_split.total_kg",
+            format!("must satisfy 0 < lo <= hi, got [{a}, {b}]"),
+        );
+    }
+    let [r1, r2] = split.ratio;
+    if !(r1.is_finite() && r2.is_finite() && r1 > 0.0 && r1 <= r2) {
+        p.push(
+            "search.dampers.mass_split.ratio",
+            format!("must satisfy 0 < lo <= hi, got [{r1}, {r2}]"),
+        );
+    }
+    match base {
+        Some(base) => Candidates::MassSplit {
+            base: Box::new(base),
+            total_kg: [a, b],
+            ratio: [r1, r2],
+        },
+        None => Candidates::Models(Vec::new()),
+    }
+}
+
+fn check_distance_range([a, b]: [f64; 2], span_length_m: f64, p: &mut Resolver) -> [f64; 2] {
+    if !(a.is_finite() && b.is_finite() && a > 0.0 && a < b && b < 0.5 * span_length_m) {
+        p.push(
+            "search.distance_m",
+            format!("must satisfy 0 < min < max < half the span, got [{a}, {b}]"),
+        );
+    }
+    [a, b]
+}
+
+/// At least two arm lengths apart, so neighbouring dampers never overlap.
+fn min_spacing_m(given: Option<f64>, longest_arm_m: f64, p: &mut Resolver) -> f64 {
+    match given {
+        Some(s) => {
+            p.positive("search.min_spacing_m", s);
+            s.max(2.0 * longest_arm_m)
+        }
+        None => {
+            let s = (2.0 * longest_arm_m + 0.1).max(0.5);
+            p.assume(format!(
+                "search.min_spacing_m: not given, {s:.2} m assumed (two arm lengths plus clearance)"
+            ));
+            s
+        }
+    }
+}
+
+/// The optimiser's default range, from the lowest band frequency of any
+/// scenario.
+fn default_distance(
+    resolved: &ResolvedCase,
+    candidates: &Candidates,
+    scenarios: &[ScenarioModel],
+    p: &mut Resolver,
+) -> [f64; 2] {
+    let lowest_hz = scenarios
+        .iter()
+        .map(|s| s.settings.band_hz()[0])
+        .fold(f64::INFINITY, f64::min);
+    let d = default_distance_m(&resolved.span, candidates, lowest_hz);
+    p.assume(format!(
+        "search.distance_m: not given, [{:.2}, {:.2}] m assumed (past the longest arm, up to one loop at the lowest band frequency)",
+        d[0], d[1]
+    ));
+    d
+}
+
+/// The scenarios: the product of the lists, an absent list keeping the
+/// case's value; each with the settings it is judged by.
+fn scenarios(
+    sc: &ScenarioInput,
+    resolved: &ResolvedCase,
+    base: &AeolianSettings,
+    p: &mut Resolver,
+) -> Vec<ScenarioModel> {
+    let tensions = scenario_tensions(sc.tension_rts_percent.as_deref(), resolved, p);
     let strouhals: Vec<f64> = sc
         .strouhal
         .clone()
@@ -313,27 +298,7 @@ pub fn resolve_search(
             1.0,
         );
     }
-    let laws: Vec<SelfDampingInput> = match &sc.self_damping {
-        None => vec![resolved.self_damping.clone()],
-        Some(ids) => ids
-            .iter()
-            .enumerate()
-            .filter_map(|(i, id)| {
-                let spec = SelfDampingSpec {
-                    law: Some(id.clone()),
-                    ..Default::default()
-                };
-                let mut scratch = Vec::new();
-                resolve_self_damping(
-                    Some(&spec),
-                    &format!("search.scenarios.self_damping[{i}]"),
-                    Some(&resolved.conductor),
-                    &mut scratch,
-                    p.errors,
-                )
-            })
-            .collect(),
-    };
+    let laws = scenario_laws(sc.self_damping.as_deref(), resolved, p);
     let count = tensions.len() * strouhals.len() * turbulences.len() * laws.len();
     if count == 0 {
         p.push(
@@ -346,52 +311,127 @@ pub fn resolve_search(
             "search.scenarios",
             format!("{count} scenarios (the product of the lists): at most {MAX_SCENARIOS}"),
         );
+        return Vec::new();
     }
     let mut scenarios = Vec::new();
-    if count <= MAX_SCENARIOS {
-        for (tl, t) in &tensions {
-            for st in &strouhals {
-                for iv in &turbulences {
-                    for law in &laws {
-                        let mut parts = Vec::new();
-                        if !tl.is_empty() {
-                            parts.push(tl.clone());
-                        }
-                        parts.push(format!("St {st}"));
-                        if *iv > 0.0 {
-                            parts.push(format!("Iv {iv}"));
-                        }
-                        parts.push(law.law_id().to_string());
-                        scenarios.push(Scenario {
-                            label: parts.join(", "),
-                            tension_n: *t,
-                            strouhal: *st,
-                            turbulence_intensity: *iv,
-                            self_damping: law.clone(),
+    for (tension_label, tension_n) in &tensions {
+        for st in &strouhals {
+            for iv in &turbulences {
+                for law in &laws {
+                    let label = scenario_label(tension_label, *st, *iv, law.law_id());
+                    if let Some(settings) = scenario_settings(base, resolved, *st, *iv, law, p) {
+                        scenarios.push(ScenarioModel {
+                            label,
+                            tension_n: *tension_n,
+                            grid_hz: band_grid(&settings, SEARCH_BAND_POINTS),
+                            settings,
                         });
                     }
                 }
             }
         }
     }
-    if errors.is_empty() {
-        Ok(SearchSpec {
-            max_per_end,
-            distance_m,
-            min_spacing_m,
-            candidates,
-            mirror_ends,
-            search_orientation,
-            scenarios,
-            margin,
-            seed,
-            particles,
-            iterations,
-            verify: input.verify.unwrap_or(true),
+    scenarios
+}
+
+/// Tensions as a percentage of the RTS, or the case's own.
+fn scenario_tensions(
+    percents: Option<&[f64]>,
+    resolved: &ResolvedCase,
+    p: &mut Resolver,
+) -> Vec<(String, f64)> {
+    let Some(list) = percents else {
+        return vec![(String::new(), resolved.span.tension_n)];
+    };
+    let rts = resolved.conductor.rts_n;
+    list.iter()
+        .enumerate()
+        .filter_map(|(i, &pct)| {
+            let path = format!("search.scenarios.tension_rts_percent[{i}]");
+            match rts {
+                None => {
+                    p.push(path, "needs conductor.rts_n");
+                    None
+                }
+                Some(_) if !(pct > 0.0 && pct < 100.0) => {
+                    p.push(path, format!("must lie in (0, 100), got {pct}"));
+                    None
+                }
+                Some(r) => Some((format!("{pct} % RTS"), r * pct / 100.0)),
+            }
         })
-    } else {
-        Err(InputError::Invalid(errors))
+        .collect()
+}
+
+/// Self-damping laws by id (their defaults are the case's, not restated),
+/// or the case's own law.
+fn scenario_laws(
+    ids: Option<&[String]>,
+    resolved: &ResolvedCase,
+    p: &mut Resolver,
+) -> Vec<SelfDampingInput> {
+    let Some(ids) = ids else {
+        return vec![resolved.self_damping.clone()];
+    };
+    ids.iter()
+        .enumerate()
+        .filter_map(|(i, id)| {
+            let spec = SelfDampingSpec {
+                law: Some(id.clone()),
+                ..Default::default()
+            };
+            p.checking_only(|p| {
+                resolve_self_damping(
+                    Some(&spec),
+                    &format!("search.scenarios.self_damping[{i}]"),
+                    Some(&resolved.conductor),
+                    p,
+                )
+            })
+        })
+        .collect()
+}
+
+fn scenario_label(tension_label: &str, strouhal: f64, turbulence: f64, law_id: &str) -> String {
+    let mut parts = Vec::new();
+    if !tension_label.is_empty() {
+        parts.push(tension_label.to_string());
     }
+    parts.push(format!("St {strouhal}"));
+    if turbulence > 0.0 {
+        parts.push(format!("Iv {turbulence}"));
+    }
+    parts.push(law_id.to_string());
+    parts.join(", ")
+}
+
+/// The settings of one scenario: the case's, with its Strouhal number,
+/// turbulence and self-damping law.
+fn scenario_settings(
+    base: &AeolianSettings,
+    resolved: &ResolvedCase,
+    strouhal: f64,
+    turbulence_intensity: f64,
+    law: &SelfDampingInput,
+    p: &mut Resolver,
+) -> Option<AeolianSettings> {
+    let wind = base
+        .wind
+        .with_turbulence(turbulence_intensity)
+        .map_err(|e| p.push("search.scenarios.turbulence_intensity", e.to_string()))
+        .ok();
+    let self_damping = self_damping_law(
+        law,
+        resolved.conductor.mass_kg_m,
+        "search.scenarios.self_damping",
+        p,
+    );
+    Some(AeolianSettings {
+        strouhal,
+        wind: wind?,
+        self_damping: self_damping?,
+        ..base.clone()
+    })
 }
 
 fn prefix(e: InputError, root: &str) -> InputError {
@@ -399,7 +439,7 @@ fn prefix(e: InputError, root: &str) -> InputError {
         InputError::Invalid(list) => InputError::Invalid(
             list.into_iter()
                 .map(|f| {
-                    let path = if f.path == super::error::ROOT_PATH {
+                    let path = if f.path == ROOT_PATH {
                         root.to_string()
                     } else {
                         format!("{root}.{}", f.path)

@@ -1,62 +1,33 @@
 //! Wind, self-damping, fatigue limit, modes and mesh settings: checked and
-//! resolved to plain structs with every default filled in and recorded.
-//! The physics layer turns these into formulas; this layer only makes sure
-//! they name something that exists and hold sensible numbers.
+//! resolved to plain values with every default filled in and recorded. The
+//! laws themselves are the aeolian layer's; this layer makes sure a request
+//! names something that exists and holds sensible numbers.
 
 use super::case::{
-    ClampKind, ConductorData, EnduranceSource, LimitSpec, MeshSpec, ModesRequest, SelfDampingSpec,
+    ConductorData, EnduranceSource, LimitSpec, MeshOverrides, ModesRequest, SelfDampingSpec,
     WindDistribution, WindSpec,
 };
-use super::catalogue::{
-    Catalogue, Exponent, TabulatedCurve, CIGRE, FOTI_MARTINELLI_2018, IEC_61897,
+use super::error::join;
+use super::resolver::{known_list, Resolver};
+use crate::aeolian::response::ClampKind;
+use crate::aeolian::self_damping::{Exponent, SelfDampingPreset};
+use crate::aeolian::wind::PowerCurve;
+use crate::catalogue::{Catalogue, CIGRE, FOTI_MARTINELLI_2018};
+use crate::fem::mesh::MeshSpec;
+use crate::model::standards::{
+    AEOLIAN_WIND_SPEED_M_S, DEFAULT_STROUHAL, ELEMENTS_PER_HALF_WAVE,
+    EPRI_ENDURANCE_MULTI_LAYER_ZP_PA, EPRI_ENDURANCE_SINGLE_LAYER_ZP_PA, IEEE_STRAIN_LIMIT_PP_UE,
+    MESSENGER_ELEMENTS,
 };
-use super::check::{known_list, Problems};
-use super::error::{join, FieldError};
-use serde::{Serialize, Serializer};
+use serde::Serialize;
 
-pub const DEFAULT_WIND_SPEED_M_S: [f64; 2] = [1.0, 7.0];
-pub const DEFAULT_STROUHAL: f64 = 0.185;
 pub const DEFAULT_TURBULENCE_INTENSITY: f64 = 0.0;
 pub const DEFAULT_SELF_DAMPING_LAW: &str = "kraus-hagedorn-1991";
-pub const DEFAULT_STRAIN_LIMIT_PP_UE: f64 = 150.0;
-/// EPRI endurance limit, zero-to-peak, multi-layer ACSR.
-pub const EPRI_MULTI_LAYER_PA: f64 = 8.5e6;
-/// EPRI endurance limit, zero-to-peak, single aluminium layer.
-pub const EPRI_SINGLE_LAYER_PA: f64 = 22.5e6;
 pub const DEFAULT_MODE_COUNT: usize = 10;
 pub const MAX_MODE_COUNT: usize = 10_000;
-pub const DEFAULT_ELEMENTS_PER_HALF_WAVE: u32 = 10;
-pub const DEFAULT_MESSENGER_ELEMENTS: u32 = 4;
-
-/// Wind power input curve.
-#[derive(Debug, Clone, PartialEq)]
-pub enum PowerCurve {
-    /// CIGRE polynomial (Foti & Martinelli 2018), Y/D held at 0.68 beyond.
-    Cigre,
-    /// IEC 61897 (1998) Annex C, peak-to-peak Y.
-    Iec61897,
-    /// A tabulated curve of `data/wind_power_curves.json`.
-    Tabulated(TabulatedCurve),
-}
-
-impl PowerCurve {
-    pub fn id(&self) -> &str {
-        match self {
-            PowerCurve::Cigre => CIGRE,
-            PowerCurve::Iec61897 => IEC_61897,
-            PowerCurve::Tabulated(t) => &t.id,
-        }
-    }
-}
-
-impl Serialize for PowerCurve {
-    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        s.serialize_str(self.id())
-    }
-}
 
 /// Resolved wind settings.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct WindInput {
     /// 0 < lo < hi.
     pub speed_m_s: [f64; 2],
@@ -64,6 +35,7 @@ pub struct WindInput {
     pub strouhal: f64,
     /// I_v in [0, 1).
     pub turbulence_intensity: f64,
+    /// The curve, at `turbulence_intensity`.
     pub power_curve: PowerCurve,
     /// Validated wind climate, if given (fraction defaulted to 1).
     pub distribution: Option<WindDistribution>,
@@ -77,7 +49,7 @@ pub enum SelfDampingInput {
     PowerLaw {
         law: String,
         /// None when neither given nor computable (conductor without
-        /// diameter or RTS); the physics layer must then refuse.
+        /// diameter or RTS); the aeolian settings must then refuse.
         k: Option<f64>,
         l: f64,
         m: f64,
@@ -127,65 +99,33 @@ pub struct LimitInput {
     pub at_damper: bool,
 }
 
-/// Resolved mesh settings.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct MeshOptions {
-    pub elements_per_half_wave: u32,
-    pub max_element_m: Option<f64>,
-    /// Highest frequency the mesh must resolve; None: the band's top.
-    pub top_frequency_hz: Option<f64>,
-    pub messenger_elements: u32,
-}
-
-impl Default for MeshOptions {
-    fn default() -> Self {
-        MeshOptions {
-            elements_per_half_wave: DEFAULT_ELEMENTS_PER_HALF_WAVE,
-            max_element_m: None,
-            top_frequency_hz: None,
-            messenger_elements: DEFAULT_MESSENGER_ELEMENTS,
-        }
+/// `path` itself, or `name` at the root (a request that is only this part).
+fn or_root<'a>(path: &'a str, name: &'a str) -> &'a str {
+    if path.is_empty() {
+        name
+    } else {
+        path
     }
 }
 
 /// Check and default the wind settings (`path`: `"wind"`).
-pub fn resolve_wind(
+pub(crate) fn resolve_wind(
     w: Option<&WindSpec>,
     path: &str,
-    assumptions: &mut Vec<String>,
-    errors: &mut Vec<FieldError>,
+    p: &mut Resolver,
 ) -> Option<WindInput> {
-    let before = errors.len();
-    let mut p = Problems { errors };
+    let before = p.error_count();
     let empty = WindSpec::default();
     let w = w.unwrap_or(&empty);
     let f = |name: &str| join(path, name);
-
-    let speed_m_s = match w.speed_m_s {
-        Some([lo, hi]) => {
-            let sp = f("speed_m_s");
-            if p.finite(&sp, lo) && p.finite(&sp, hi) && !(lo > 0.0 && lo < hi) {
-                p.push(sp, format!("must satisfy 0 < lo < hi, got [{lo}, {hi}]"));
-            }
-            [lo, hi]
-        }
-        None => {
-            assumptions.push(format!(
-                "{}: not given, [{}, {}] m/s assumed (the aeolian band)",
-                f("speed_m_s"),
-                DEFAULT_WIND_SPEED_M_S[0],
-                DEFAULT_WIND_SPEED_M_S[1]
-            ));
-            DEFAULT_WIND_SPEED_M_S
-        }
-    };
+    let speed_m_s = wind_band(w.speed_m_s, &f("speed_m_s"), p);
     let strouhal = match w.strouhal {
         Some(st) => {
             p.open_interval(&f("strouhal"), st, 0.0, 1.0);
             st
         }
         None => {
-            assumptions.push(format!(
+            p.assume(format!(
                 "{}: not given, {DEFAULT_STROUHAL} assumed",
                 f("strouhal")
             ));
@@ -198,183 +138,243 @@ pub fn resolve_wind(
             iv
         }
         None => {
-            assumptions.push(format!(
+            p.assume(format!(
                 "{}: not given, {DEFAULT_TURBULENCE_INTENSITY} assumed (smooth wind, the most severe case)",
                 f("turbulence_intensity")
             ));
             DEFAULT_TURBULENCE_INTENSITY
         }
     };
-    let cat = Catalogue::get();
-    let power_curve = match w.power_curve.as_deref() {
-        None => {
-            assumptions.push(format!(
-                "{}: not given, \"{CIGRE}\" assumed (CIGRE polynomial, Foti & Martinelli 2018)",
-                f("power_curve")
-            ));
-            Some(PowerCurve::Cigre)
-        }
-        Some(CIGRE) => Some(PowerCurve::Cigre),
-        Some(IEC_61897) => Some(PowerCurve::Iec61897),
-        Some(id) => match cat.tabulated_curve(id) {
-            Some(t) => Some(PowerCurve::Tabulated(t.clone())),
-            None => {
-                p.push(
-                    f("power_curve"),
-                    format!(
-                        "unknown wind power curve \"{id}\"; known ids: {}",
-                        known_list(&cat.power_curve_ids())
-                    ),
-                );
-                None
-            }
-        },
-    };
-    let distribution = w.distribution.as_ref().map(|d| {
-        let dp = f("distribution");
-        match d {
-            WindDistribution::Weibull { shape, scale_m_s, fraction } => {
-                p.positive(&format!("{dp}.weibull.shape"), *shape);
-                p.positive(&format!("{dp}.weibull.scale_m_s"), *scale_m_s);
-                let fraction = match fraction {
-                    Some(fr) => {
-                        let path = format!("{dp}.weibull.fraction");
-                        if p.finite(&path, *fr) && !(*fr > 0.0 && *fr <= 1.0) {
-                            p.push(path, format!("must be in (0, 1], got {fr}"));
-                        }
-                        *fr
-                    }
-                    None => {
-                        assumptions.push(format!(
-                            "{dp}.weibull.fraction: not given, 1 assumed (every hour of wind counts toward fatigue, the safe side)"
-                        ));
-                        1.0
-                    }
-                };
-                WindDistribution::Weibull { shape: *shape, scale_m_s: *scale_m_s, fraction: Some(fraction) }
-            }
-            WindDistribution::Bins(bins) => {
-                if bins.is_empty() {
-                    p.push(format!("{dp}.bins"), "give at least one speed bin");
-                }
-                for (i, b) in bins.iter().enumerate() {
-                    let bp = format!("{dp}.bins[{i}]");
-                    p.non_negative(&format!("{bp}.from_m_s"), b.from_m_s);
-                    if p.finite(&format!("{bp}.to_m_s"), b.to_m_s) && b.to_m_s <= b.from_m_s {
-                        p.push(format!("{bp}.to_m_s"), format!("must exceed from_m_s ({})", b.from_m_s));
-                    }
-                    p.non_negative(&format!("{bp}.hours_per_year"), b.hours_per_year);
-                }
-                WindDistribution::Bins(bins.clone())
-            }
-        }
-    });
-    if errors.len() != before {
+    let power_curve = power_curve(w.power_curve.as_deref(), &f("power_curve"), p);
+    let distribution = w
+        .distribution
+        .as_ref()
+        .map(|d| wind_distribution(d, &f("distribution"), p));
+    if p.error_count() != before {
         return None;
     }
     Some(WindInput {
         speed_m_s,
         strouhal,
         turbulence_intensity,
-        power_curve: power_curve?,
+        power_curve: power_curve?
+            .with_turbulence(turbulence_intensity)
+            .map_err(|e| p.push(f("turbulence_intensity"), e.to_string()))
+            .ok()?,
         distribution,
     })
+}
+
+/// The band of wind speeds, 0 < lo < hi, or the aeolian band.
+fn wind_band(given: Option<[f64; 2]>, path: &str, p: &mut Resolver) -> [f64; 2] {
+    match given {
+        Some([lo, hi]) => {
+            if p.finite(path, lo) && p.finite(path, hi) && !(lo > 0.0 && lo < hi) {
+                p.push(path, format!("must satisfy 0 < lo < hi, got [{lo}, {hi}]"));
+            }
+            [lo, hi]
+        }
+        None => {
+            let [lo, hi] = AEOLIAN_WIND_SPEED_M_S;
+            p.assume(format!(
+                "{path}: not given, [{lo}, {hi}] m/s assumed (the aeolian band)"
+            ));
+            AEOLIAN_WIND_SPEED_M_S
+        }
+    }
+}
+
+/// The catalogue's wind power curve by id (CIGRE when not given).
+fn power_curve(id: Option<&str>, path: &str, p: &mut Resolver) -> Option<PowerCurve> {
+    let cat = Catalogue::get();
+    let id = id.unwrap_or_else(|| {
+        p.assume(format!(
+            "{path}: not given, \"{CIGRE}\" assumed (CIGRE polynomial, Foti & Martinelli 2018)"
+        ));
+        CIGRE
+    });
+    let curve = cat.power_curve(id);
+    if curve.is_none() {
+        p.push(
+            path,
+            format!(
+                "unknown wind power curve \"{id}\"; known ids: {}",
+                known_list(&cat.power_curve_ids())
+            ),
+        );
+    }
+    curve
+}
+
+/// A Weibull distribution or speed bins, checked; the Weibull fraction
+/// defaults to 1.
+fn wind_distribution(d: &WindDistribution, dp: &str, p: &mut Resolver) -> WindDistribution {
+    match d {
+        WindDistribution::Weibull {
+            shape,
+            scale_m_s,
+            fraction,
+        } => {
+            p.positive(&format!("{dp}.weibull.shape"), *shape);
+            p.positive(&format!("{dp}.weibull.scale_m_s"), *scale_m_s);
+            let fraction = match fraction {
+                Some(fr) => {
+                    let path = format!("{dp}.weibull.fraction");
+                    if p.finite(&path, *fr) && !(*fr > 0.0 && *fr <= 1.0) {
+                        p.push(path, format!("must be in (0, 1], got {fr}"));
+                    }
+                    *fr
+                }
+                None => {
+                    p.assume(format!(
+                        "{dp}.weibull.fraction: not given, 1 assumed (every hour of wind counts toward fatigue, the safe side)"
+                    ));
+                    1.0
+                }
+            };
+            WindDistribution::Weibull {
+                shape: *shape,
+                scale_m_s: *scale_m_s,
+                fraction: Some(fraction),
+            }
+        }
+        WindDistribution::Bins(bins) => {
+            if bins.is_empty() {
+                p.push(format!("{dp}.bins"), "give at least one speed bin");
+            }
+            for (i, b) in bins.iter().enumerate() {
+                let bp = format!("{dp}.bins[{i}]");
+                p.non_negative(&format!("{bp}.from_m_s"), b.from_m_s);
+                if p.finite(&format!("{bp}.to_m_s"), b.to_m_s) && b.to_m_s <= b.from_m_s {
+                    p.push(
+                        format!("{bp}.to_m_s"),
+                        format!("must exceed from_m_s ({})", b.from_m_s),
+                    );
+                }
+                p.non_negative(&format!("{bp}.hours_per_year"), b.hours_per_year);
+            }
+            WindDistribution::Bins(bins.clone())
+        }
+    }
 }
 
 /// Check and resolve the self-damping law (`path`: `"self_damping"`).
 /// `conductor` supplies the default k and the Foti–Martinelli data; None
 /// when the conductor failed to resolve (its error is already recorded).
-pub fn resolve_self_damping(
+pub(crate) fn resolve_self_damping(
     s: Option<&SelfDampingSpec>,
     path: &str,
     conductor: Option<&ConductorData>,
-    assumptions: &mut Vec<String>,
-    errors: &mut Vec<FieldError>,
+    p: &mut Resolver,
 ) -> Option<SelfDampingInput> {
-    let before = errors.len();
-    let mut p = Problems { errors };
     let empty = SelfDampingSpec::default();
     let s = s.unwrap_or(&empty);
-    let f = |name: &str| join(path, name);
     let law = match s.law.as_deref() {
         Some(id) => id,
         None => {
-            assumptions.push(format!(
+            p.assume(format!(
                 "{}: not given, \"{DEFAULT_SELF_DAMPING_LAW}\" assumed",
-                f("law")
+                join(path, "law")
             ));
             DEFAULT_SELF_DAMPING_LAW
         }
     };
-    let cat = Catalogue::get();
-
     if law == FOTI_MARTINELLI_2018 {
-        for (name, v) in [("k", s.k), ("l", s.l), ("m", s.m), ("n", s.n)] {
-            if v.is_some() {
-                p.push(
-                    f(name),
-                    format!("{FOTI_MARTINELLI_2018} is not a power law and takes no {name}"),
-                );
-            }
-        }
-        let c = conductor?;
-        let mut missing = Vec::new();
-        if c.ei_max_nm2.is_none() {
-            missing.push("conductor.ei_max_nm2");
-        }
-        if c.slip_curvature_alpha_per_m.is_none() {
-            missing.push("conductor.slip_curvature_alpha_per_m");
-        }
-        if c.rts_n.is_none() {
-            missing.push("conductor.rts_n");
-        }
-        if !missing.is_empty() {
-            p.push(
-                f("law"),
-                format!(
-                    "{FOTI_MARTINELLI_2018} needs {}, which the conductor does not give",
-                    missing.join(", ")
-                ),
-            );
-        }
-        if errors.len() != before {
-            return None;
-        }
-        return Some(SelfDampingInput::FotiMartinelli2018 {
-            ei_max_nm2: c.ei_max_nm2?,
-            slip_curvature_alpha_per_m: c.slip_curvature_alpha_per_m?,
-            rts_n: c.rts_n?,
-        });
+        return foti_martinelli(s, path, conductor, p);
     }
-
-    let Some(preset) = cat.self_damping_law(law) else {
+    let cat = Catalogue::get();
+    let Some(preset) = cat.self_damping_preset(law) else {
         p.push(
-            f("law"),
+            join(path, "law"),
             format!(
                 "unknown self-damping law \"{law}\"; known ids: {}",
                 known_list(&cat.self_damping_law_ids())
             ),
         );
         // Still check the overrides' numbers.
-        check_exponent_overrides(s, path, &mut p);
+        check_power_law_overrides(s, path, p);
         return None;
     };
-    check_exponent_overrides(s, path, &mut p);
-    let mut exponent = |name: &str, given: Option<f64>, preset: Option<Exponent>| -> f64 {
-        match (given, preset) {
-            (Some(v), _) => v,
-            (None, Some(Exponent::Value(v))) => v,
-            (None, Some(Exponent::Range([a, b]))) => {
-                let mid = 0.5 * (a + b);
-                assumptions.push(format!(
-                    "{}: not given, {mid} assumed (midpoint of the range [{a}, {b}] of {law})",
-                    f(name)
+    power_law(s, preset, path, conductor, p)
+}
+
+/// Foti & Martinelli (2018): no power-law constants, and the conductor must
+/// give EI_max, the slip curvature and the RTS.
+fn foti_martinelli(
+    s: &SelfDampingSpec,
+    path: &str,
+    conductor: Option<&ConductorData>,
+    p: &mut Resolver,
+) -> Option<SelfDampingInput> {
+    let before = p.error_count();
+    for (name, v) in [("k", s.k), ("l", s.l), ("m", s.m), ("n", s.n)] {
+        if v.is_some() {
+            p.push(
+                join(path, name),
+                format!("{FOTI_MARTINELLI_2018} is not a power law and takes no {name}"),
+            );
+        }
+    }
+    let c = conductor?;
+    let missing: Vec<&str> = [
+        ("conductor.ei_max_nm2", c.ei_max_nm2.is_none()),
+        (
+            "conductor.slip_curvature_alpha_per_m",
+            c.slip_curvature_alpha_per_m.is_none(),
+        ),
+        ("conductor.rts_n", c.rts_n.is_none()),
+    ]
+    .into_iter()
+    .filter_map(|(name, absent)| absent.then_some(name))
+    .collect();
+    if !missing.is_empty() {
+        p.push(
+            join(path, "law"),
+            format!(
+                "{FOTI_MARTINELLI_2018} needs {}, which the conductor does not give",
+                missing.join(", ")
+            ),
+        );
+    }
+    if p.error_count() != before {
+        return None;
+    }
+    Some(SelfDampingInput::FotiMartinelli2018 {
+        ei_max_nm2: c.ei_max_nm2?,
+        slip_curvature_alpha_per_m: c.slip_curvature_alpha_per_m?,
+        rts_n: c.rts_n?,
+    })
+}
+
+/// A power-law preset with the case's overrides; a published range resolves
+/// to its midpoint (the aeolian rule, recorded here as an assumption) and k
+/// defaults to D_mm/√(m·RTS_kN).
+fn power_law(
+    s: &SelfDampingSpec,
+    preset: &SelfDampingPreset,
+    path: &str,
+    conductor: Option<&ConductorData>,
+    p: &mut Resolver,
+) -> Option<SelfDampingInput> {
+    let before = p.error_count();
+    check_power_law_overrides(s, path, p);
+    let law = preset.id.as_str();
+    let mut exponent = |name: &str, given: Option<f64>, published: Exponent| -> f64 {
+        if let Some(v) = given {
+            return v;
+        }
+        match (published.preset_value(), published) {
+            (Some(mid), Exponent::Range { low, high }) => {
+                p.assume(format!(
+                    "{}: not given, {mid} assumed (midpoint of the range [{low}, {high}] of {law})",
+                    join(path, name)
                 ));
                 mid
             }
-            (None, None) => {
+            (Some(v), _) => v,
+            (None, _) => {
                 p.push(
-                    f(name),
+                    join(path, name),
                     format!("the law {law} leaves the exponent {name} open: give a value"),
                 );
                 f64::NAN
@@ -384,29 +384,8 @@ pub fn resolve_self_damping(
     let l = exponent("l", s.l, preset.l);
     let m = exponent("m", s.m, preset.m);
     let n = exponent("n", s.n, preset.n);
-    let k = match s.k {
-        Some(k) => Some(k),
-        None => conductor.and_then(|c| {
-            let d = c.diameter_m?;
-            let rts = c.rts_n?;
-            let k = d * 1000.0 / (c.mass_kg_m * rts / 1000.0).sqrt();
-            if !(k.is_finite() && k > 0.0) {
-                p.push(
-                    f("k"),
-                    format!(
-                        "the default k = D_mm/sqrt(m·RTS_kN) is {k} for this conductor: give k"
-                    ),
-                );
-                return None;
-            }
-            assumptions.push(format!(
-                "{}: not given, k = D_mm/sqrt(m·RTS_kN) = {k:.6} assumed (RTE's normalisation)",
-                f("k")
-            ));
-            Some(k)
-        }),
-    };
-    if errors.len() != before {
+    let k = s.k.or_else(|| default_k(path, conductor, p));
+    if p.error_count() != before {
         return None;
     }
     Some(SelfDampingInput::PowerLaw {
@@ -418,7 +397,34 @@ pub fn resolve_self_damping(
     })
 }
 
-fn check_exponent_overrides(s: &SelfDampingSpec, path: &str, p: &mut Problems) {
+/// k = D_mm/√(m·RTS_kN) (RTE's normalisation) when the conductor gives D
+/// and RTS; None otherwise (the aeolian settings then ask for k).
+fn default_k(path: &str, conductor: Option<&ConductorData>, p: &mut Resolver) -> Option<f64> {
+    let c = conductor?;
+    let k = crate::aeolian::self_damping::default_k(
+        c.diameter_m? * 1000.0,
+        c.mass_kg_m,
+        c.rts_n? / 1000.0,
+    );
+    match k {
+        Ok(k) => {
+            p.assume(format!(
+                "{}: not given, k = D_mm/sqrt(m·RTS_kN) = {k:.6} assumed (RTE's normalisation)",
+                join(path, "k")
+            ));
+            Some(k)
+        }
+        Err(e) => {
+            p.push(
+                join(path, "k"),
+                format!("the default k = D_mm/sqrt(m·RTS_kN) cannot be used for this conductor ({e}): give k"),
+            );
+            None
+        }
+    }
+}
+
+fn check_power_law_overrides(s: &SelfDampingSpec, path: &str, p: &mut Resolver) {
     if let Some(k) = s.k {
         p.positive(&join(path, "k"), k);
     }
@@ -434,78 +440,28 @@ fn check_exponent_overrides(s: &SelfDampingSpec, path: &str, p: &mut Problems) {
 }
 
 /// Check and resolve the fatigue limit (`path`: `"limit"`).
-pub fn resolve_limit(
+pub(crate) fn resolve_limit(
     l: Option<&LimitSpec>,
     path: &str,
     conductor: Option<&ConductorData>,
-    assumptions: &mut Vec<String>,
-    errors: &mut Vec<FieldError>,
+    p: &mut Resolver,
 ) -> Option<LimitInput> {
-    let before = errors.len();
-    let mut p = Problems { errors };
+    let before = p.error_count();
     let empty = LimitSpec::default();
     let l = l.unwrap_or(&empty);
-    let f = |name: &str| join(path, name);
-    let given = [
-        l.strain_pp_ue.is_some(),
-        l.stress_zp_pa.is_some(),
-        l.endurance.is_some(),
-    ]
-    .iter()
-    .filter(|g| **g)
-    .count();
-    let mut kind = None;
-    if given > 1 {
-        p.push(
-            if path.is_empty() { "limit" } else { path },
-            "give at most one of strain_pp_ue, stress_zp_pa, endurance",
-        );
-    } else if let Some(s) = l.strain_pp_ue {
-        if p.positive(&f("strain_pp_ue"), s) {
-            kind = Some(LimitKind::StrainPpUe(s));
-        }
-    } else if let Some(s) = l.stress_zp_pa {
-        if p.positive(&f("stress_zp_pa"), s) {
-            kind = Some(LimitKind::StressZpPa(s));
-        }
-    } else if let Some(EnduranceSource::Epri) = l.endurance {
-        let layers = conductor.and_then(|c| c.aluminium_layers);
-        let single_layer = layers == Some(1);
-        if layers.is_none() {
-            assumptions.push(format!(
-                "{}: conductor.aluminium_layers not given, the EPRI multi-layer endurance \
-                 limit {} MPa zp assumed (the stricter one)",
-                f("endurance"),
-                EPRI_MULTI_LAYER_PA / 1e6
-            ));
-        }
-        kind = Some(LimitKind::EpriEndurance {
-            stress_zp_pa: if single_layer {
-                EPRI_SINGLE_LAYER_PA
-            } else {
-                EPRI_MULTI_LAYER_PA
-            },
-            single_layer,
-        });
-    } else {
-        assumptions.push(format!(
-            "{}: no limit given, {DEFAULT_STRAIN_LIMIT_PP_UE} µε peak-to-peak assumed (IEEE guideline)",
-            if path.is_empty() { "limit" } else { path }
-        ));
-        kind = Some(LimitKind::StrainPpUe(DEFAULT_STRAIN_LIMIT_PP_UE));
-    }
+    let kind = limit_kind(l, path, conductor, p);
     let (at_suspension, at_damper) = match &l.at {
         None => {
-            assumptions.push(format!(
+            p.assume(format!(
                 "{}: not given, both suspension and damper clamps checked",
-                f("at")
+                join(path, "at")
             ));
             (true, true)
         }
         Some(at) => {
             if at.is_empty() {
                 p.push(
-                    f("at"),
+                    join(path, "at"),
                     "must name at least one of \"suspension\", \"damper\"",
                 );
             }
@@ -515,7 +471,7 @@ pub fn resolve_limit(
             )
         }
     };
-    if errors.len() != before {
+    if p.error_count() != before {
         return None;
     }
     Some(LimitInput {
@@ -525,19 +481,73 @@ pub fn resolve_limit(
     })
 }
 
+/// At most one of strain, stress or endurance; the IEEE 150 µε by default.
+fn limit_kind(
+    l: &LimitSpec,
+    path: &str,
+    conductor: Option<&ConductorData>,
+    p: &mut Resolver,
+) -> Option<LimitKind> {
+    let f = |name: &str| join(path, name);
+    let given = [
+        l.strain_pp_ue.is_some(),
+        l.stress_zp_pa.is_some(),
+        l.endurance.is_some(),
+    ]
+    .iter()
+    .filter(|g| **g)
+    .count();
+    if given > 1 {
+        p.push(
+            or_root(path, "limit"),
+            "give at most one of strain_pp_ue, stress_zp_pa, endurance",
+        );
+        None
+    } else if let Some(s) = l.strain_pp_ue {
+        p.positive(&f("strain_pp_ue"), s)
+            .then_some(LimitKind::StrainPpUe(s))
+    } else if let Some(s) = l.stress_zp_pa {
+        p.positive(&f("stress_zp_pa"), s)
+            .then_some(LimitKind::StressZpPa(s))
+    } else if let Some(EnduranceSource::Epri) = l.endurance {
+        let layers = conductor.and_then(|c| c.aluminium_layers);
+        let single_layer = layers == Some(1);
+        if layers.is_none() {
+            p.assume(format!(
+                "{}: conductor.aluminium_layers not given, the EPRI multi-layer endurance \
+                 limit {} MPa zp assumed (the stricter one)",
+                f("endurance"),
+                EPRI_ENDURANCE_MULTI_LAYER_ZP_PA / 1e6
+            ));
+        }
+        Some(LimitKind::EpriEndurance {
+            stress_zp_pa: if single_layer {
+                EPRI_ENDURANCE_SINGLE_LAYER_ZP_PA
+            } else {
+                EPRI_ENDURANCE_MULTI_LAYER_ZP_PA
+            },
+            single_layer,
+        })
+    } else {
+        p.assume(format!(
+            "{}: no limit given, {IEEE_STRAIN_LIMIT_PP_UE} µε peak-to-peak assumed (IEEE guideline)",
+            or_root(path, "limit")
+        ));
+        Some(LimitKind::StrainPpUe(IEEE_STRAIN_LIMIT_PP_UE))
+    }
+}
+
 /// Check the modes request (`path`: `"modes"`); default the 10 lowest.
-pub fn resolve_modes(
+pub(crate) fn resolve_modes(
     m: Option<&ModesRequest>,
     path: &str,
-    assumptions: &mut Vec<String>,
-    errors: &mut Vec<FieldError>,
+    p: &mut Resolver,
 ) -> Option<ModesRequest> {
-    let mut p = Problems { errors };
     match m {
         None => {
-            assumptions.push(format!(
+            p.assume(format!(
                 "{}: not given, the {DEFAULT_MODE_COUNT} lowest modes",
-                if path.is_empty() { "modes" } else { path }
+                or_root(path, "modes")
             ));
             Some(ModesRequest::Count(DEFAULT_MODE_COUNT))
         }
@@ -559,36 +569,38 @@ pub fn resolve_modes(
     }
 }
 
-/// Check the mesh overrides (`path`: `"mesh"`).
-pub fn resolve_mesh(
-    m: Option<&MeshSpec>,
+/// Check the mesh overrides (`path`: `"mesh"`) into the finite element
+/// layer's mesh specification; `top_frequency_hz` is a floor the band's top
+/// may raise (0 when not given).
+pub(crate) fn resolve_mesh(
+    m: Option<&MeshOverrides>,
     path: &str,
-    assumptions: &mut Vec<String>,
-    errors: &mut Vec<FieldError>,
-) -> Option<MeshOptions> {
-    let before = errors.len();
-    let mut p = Problems { errors };
-    let empty = MeshSpec::default();
+    p: &mut Resolver,
+) -> Option<MeshSpec> {
+    let before = p.error_count();
+    let empty = MeshOverrides::default();
     let m = m.unwrap_or(&empty);
     let f = |name: &str| join(path, name);
     let elements_per_half_wave = m
         .elements_per_half_wave
-        .unwrap_or(DEFAULT_ELEMENTS_PER_HALF_WAVE);
+        .map_or(ELEMENTS_PER_HALF_WAVE, |n| n as usize);
     p.count_in(
         &f("elements_per_half_wave"),
-        elements_per_half_wave.into(),
+        elements_per_half_wave as u64,
         2,
         1000,
     );
-    let messenger_elements = m.messenger_elements.unwrap_or(DEFAULT_MESSENGER_ELEMENTS);
-    p.count_in(&f("messenger_elements"), messenger_elements.into(), 1, 100);
+    let messenger_elements = m
+        .messenger_elements
+        .map_or(MESSENGER_ELEMENTS, |n| n as usize);
+    p.count_in(&f("messenger_elements"), messenger_elements as u64, 1, 100);
     p.positive_opt(&f("max_element_m"), m.max_element_m);
     p.positive_opt(&f("top_frequency_hz"), m.top_frequency_hz);
     if m.elements_per_half_wave.is_none() || m.messenger_elements.is_none() {
-        assumptions.push(format!(
+        p.assume(format!(
             "{}: {elements_per_half_wave} elements per half wave at the top frequency, \
              {messenger_elements} elements per messenger arm{}",
-            if path.is_empty() { "mesh" } else { path },
+            or_root(path, "mesh"),
             match (m.elements_per_half_wave, m.messenger_elements) {
                 (None, None) => " (defaults)",
                 (None, Some(_)) => " (elements per half wave defaulted)",
@@ -596,13 +608,13 @@ pub fn resolve_mesh(
             }
         ));
     }
-    if errors.len() != before {
+    if p.error_count() != before {
         return None;
     }
-    Some(MeshOptions {
+    Some(MeshSpec {
+        top_frequency_hz: m.top_frequency_hz.unwrap_or(0.0),
         elements_per_half_wave,
         max_element_m: m.max_element_m,
-        top_frequency_hz: m.top_frequency_hz,
         messenger_elements,
     })
 }

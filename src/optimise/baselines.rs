@@ -5,8 +5,9 @@
 //! practice); and the thesis's best positions for its 372 m span (one damper
 //! 1.1 m from end A; one per end at 2.6 m).
 
-use super::space::{heavier_arm, Slot};
-use crate::input::Candidates;
+use super::space::Slot;
+use super::spec::Candidates;
+use crate::model::placement::heavier_arm;
 use crate::model::{Damper, End, Span};
 
 /// A named rule-of-thumb design.

@@ -15,9 +15,6 @@ use rayon::prelude::*;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Mutex;
 
-/// Frequencies per scenario during the search (the report uses more).
-pub const SEARCH_BAND_POINTS: usize = 48;
-
 /// One scenario ready to evaluate.
 #[derive(Debug, Clone)]
 pub struct ScenarioModel {

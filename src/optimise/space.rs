@@ -9,7 +9,8 @@
 //! catalogue models, the model; and, when orientation is searched, which arm
 //! faces the tower (below ½: the heavier counterweight outer).
 
-use crate::input::{Candidates, SearchSpec};
+use super::spec::{Candidates, Orientation, SearchSpec};
+use crate::model::placement::heavier_arm;
 use crate::model::{Damper, End, PlacedDamper, Span};
 
 /// Rotary inertia of a counterweight rescaled to a new mass: geometrically
@@ -44,13 +45,13 @@ pub struct DesignSpace {
 }
 
 impl DesignSpace {
-    pub fn new(spec: &SearchSpec, distance_m: [f64; 2], per_end: [usize; 2]) -> Self {
+    pub fn new(spec: &SearchSpec, per_end: [usize; 2]) -> Self {
         DesignSpace {
             per_end,
-            distance_m,
+            distance_m: spec.distance_m,
             spacing_m: spec.min_spacing_m,
             candidates: spec.candidates.clone(),
-            search_orientation: spec.search_orientation,
+            search_orientation: spec.orientation == Orientation::Search,
             mirror: spec.mirror_ends && per_end[0] == per_end[1],
         }
     }
@@ -247,35 +248,19 @@ impl DesignSpace {
     }
 }
 
-/// Index of the arm with the heavier counterweight (the longer arm on a tie).
-pub fn heavier_arm(d: &Damper) -> usize {
-    let (a, b) = (&d.arms[0], &d.arms[1]);
-    if b.counterweight_kg > a.counterweight_kg
-        || (b.counterweight_kg == a.counterweight_kg && b.length_m > a.length_m)
-    {
-        1
-    } else {
-        0
-    }
-}
-
 /// The span with these slots placed on it (replacing its dampers).
 pub fn place_slots(span: &Span, slots: &[Slot]) -> Span {
     let mut s = span.clone();
     s.dampers = slots
         .iter()
         .map(|slot| {
-            let (x_m, toward_tower) = match slot.end {
-                End::A => (slot.distance_m, -1.0),
-                End::B => (span.length_m - slot.distance_m, 1.0),
-            };
-            let mut arm_sign = [-toward_tower; 2];
-            arm_sign[slot.outer_arm] = toward_tower;
-            PlacedDamper {
-                damper: slot.damper.clone(),
-                x_m,
-                arm_sign,
-            }
+            PlacedDamper::at(
+                slot.damper.clone(),
+                slot.end,
+                slot.distance_m,
+                span.length_m,
+                slot.outer_arm,
+            )
         })
         .collect();
     s.dampers.sort_by(|a, b| a.x_m.total_cmp(&b.x_m));

@@ -125,9 +125,7 @@ fn replay(existing: JobRecord, body: &str) -> Result<Response, Problem> {
 /// (cheap: no model is built).
 fn validate(body: &str) -> Result<(), Problem> {
     let invalid = |e| Problem::from(OperationError::Input(e));
-    let raw = input::parse_case(body).map_err(invalid)?;
-    let case = input::resolve_case(&raw).map_err(invalid)?;
-    input::resolve_search(&raw, &case, &mut Vec::new()).map_err(invalid)?;
+    input::load_optimisation(body).map_err(invalid)?;
     Ok(())
 }
 

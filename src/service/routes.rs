@@ -13,7 +13,7 @@ use super::metrics::{self, Metrics, Snapshot};
 use super::problem::Problem;
 use super::worker::{store_call, Jobs};
 use super::{auth, openapi};
-use crate::input::Catalogue;
+use crate::catalogue::Catalogue;
 use crate::operations;
 use axum::extract::{DefaultBodyLimit, FromRequest, Query, Request, State};
 use axum::http::{header, HeaderMap, HeaderValue, Method, StatusCode, Uri};

@@ -5,7 +5,7 @@
 use stockbridge::aeolian::self_damping::{PowerLaw, SelfDamping};
 use stockbridge::aeolian::settings::AeolianSettings;
 use stockbridge::aeolian::strain::Limit;
-use stockbridge::aeolian::wind::PowerCurve;
+use stockbridge::catalogue::Catalogue;
 use stockbridge::model::{Arm, Conductor, Damper, PlacedDamper, Span, Support};
 
 pub fn span(length_m: f64, tension_n: f64, mass_kg_m: f64, ei_nm2: f64, support: Support) -> Span {
@@ -88,7 +88,7 @@ pub fn acsr_240_40_settings() -> AeolianSettings {
         diameter_m: 0.0219,
         strouhal: 0.185,
         speed_m_s: [1.0, 7.0],
-        wind: PowerCurve::from_id("cigre", 0.0).unwrap(),
+        wind: Catalogue::get().power_curve("cigre").unwrap(),
         self_damping: SelfDamping::PowerLaw(PowerLaw {
             k,
             l: 2.47,

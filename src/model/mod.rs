@@ -2,6 +2,14 @@
 //! compute on. Everything here is validated, in SI units, with no catalogue
 //! ids and no optional fields the mechanics needs. `input` builds it from a
 //! user's case; nothing below `input` ever sees JSON.
+//!
+//! - [`placement`]: where a damper sits and which way its arms point, the one
+//!   rule the input layer and the optimiser both place dampers by.
+//! - [`standards`]: every fixed constant (published values and the product's
+//!   numerical defaults), each once, with its source.
+
+pub mod placement;
+pub mod standards;
 
 /// Boundary condition at a span end.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -24,14 +32,14 @@ pub enum End {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Conductor {
     pub mass_kg_m: f64,
-    /// Minimum bending stiffness, used for dynamics and strain (PHYSICS.md §2).
+    /// Minimum bending stiffness, used for dynamics and strain (docs/physics.md §2).
     pub ei_min_nm2: f64,
     /// Outer diameter; only the wind and strain layers need it.
     pub diameter_m: Option<f64>,
 }
 
 /// One messenger arm with its counterweight.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Arm {
     pub name: String,
     pub length_m: f64,
@@ -47,8 +55,11 @@ pub struct Arm {
 }
 
 /// A Stockbridge damper: a rigid clamp of height h and two messenger arms.
-#[derive(Debug, Clone, PartialEq)]
+/// Serialised as a damper record without its id (a case names a catalogue
+/// damper by id instead).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Damper {
+    #[serde(skip)]
     pub id: Option<String>,
     /// Messenger axis below the conductor axis.
     pub clamp_height_m: f64,
@@ -64,24 +75,8 @@ pub struct PlacedDamper {
     /// Clamp position measured from end A.
     pub x_m: f64,
     /// Direction of each arm along the span: +1 points toward +x, −1 toward −x
-    /// (s_j of PHYSICS.md §3). The two entries are opposite.
+    /// (s_j of docs/physics.md §3). The two entries are opposite.
     pub arm_sign: [f64; 2],
-}
-
-impl PlacedDamper {
-    /// Index of the arm pointing toward mid-span (the *inner* arm).
-    pub fn inner_arm(&self, span_length_m: f64) -> usize {
-        let toward_mid = if self.x_m <= 0.5 * span_length_m {
-            1.0
-        } else {
-            -1.0
-        };
-        if self.arm_sign[0] == toward_mid {
-            0
-        } else {
-            1
-        }
-    }
 }
 
 /// A span ready for the finite element model.

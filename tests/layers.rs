@@ -1,0 +1,110 @@
+//! The layers of `src/lib.rs`, held by the code: each module uses only the
+//! layers below it, and the physics (`linalg`, `fem`, `aeolian`, `optimise`)
+//! knows nothing of the input layer, JSON or files.
+
+use std::path::{Path, PathBuf};
+
+/// Lowest first; a module may use only those before it.
+const LAYERS: [&str; 10] = [
+    "model",
+    "linalg",
+    "fem",
+    "aeolian",
+    "optimise",
+    "catalogue",
+    "input",
+    "plot",
+    "operations",
+    "service",
+];
+
+/// What the physics must not name: the input layer, JSON, the file system.
+const FORBIDDEN_IN_PHYSICS: [&str; 7] = [
+    "crate::input",
+    "serde_json",
+    "std::fs",
+    "include_str!",
+    "include_bytes!",
+    "File::open",
+    "read_to_string",
+];
+
+fn rust_files(dir: &Path) -> Vec<PathBuf> {
+    let mut files = Vec::new();
+    if dir.is_file() {
+        files.push(dir.to_path_buf());
+        return files;
+    }
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.is_dir() {
+            files.extend(rust_files(&path));
+        } else if path.extension().is_some_and(|e| e == "rs") {
+            files.push(path);
+        }
+    }
+    files
+}
+
+/// The files of a layer: `src/<layer>/` or `src/<layer>.rs`.
+fn layer_files(layer: &str) -> Vec<PathBuf> {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let dir = src.join(layer);
+    if dir.is_dir() {
+        rust_files(&dir)
+    } else {
+        rust_files(&src.join(format!("{layer}.rs")))
+    }
+}
+
+/// Lines of code, comments dropped.
+fn code_lines(path: &Path) -> Vec<(usize, String)> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .enumerate()
+        .map(|(i, l)| (i + 1, l.split("//").next().unwrap_or("").to_string()))
+        .collect()
+}
+
+#[test]
+fn every_layer_uses_only_the_layers_below_it() {
+    let mut violations = Vec::new();
+    for (rank, layer) in LAYERS.iter().enumerate() {
+        let above = &LAYERS[rank + 1..];
+        for file in layer_files(layer) {
+            for (n, line) in code_lines(&file) {
+                for higher in above {
+                    if line.contains(&format!("crate::{higher}")) {
+                        violations.push(format!("{}:{n}: {layer} uses {higher}", file.display()));
+                    }
+                }
+            }
+        }
+    }
+    assert!(violations.is_empty(), "{}", violations.join("\n"));
+}
+
+#[test]
+fn the_physics_reads_no_json_and_no_files() {
+    let mut violations = Vec::new();
+    for layer in ["linalg", "fem", "aeolian", "optimise"] {
+        for file in layer_files(layer) {
+            for (n, line) in code_lines(&file) {
+                for word in FORBIDDEN_IN_PHYSICS {
+                    if line.contains(word) {
+                        violations.push(format!("{}:{n}: {word}", file.display()));
+                    }
+                }
+            }
+        }
+    }
+    assert!(violations.is_empty(), "{}", violations.join("\n"));
+}
+
+#[test]
+fn every_layer_has_files() {
+    for layer in LAYERS {
+        assert!(!layer_files(layer).is_empty(), "no files for layer {layer}");
+    }
+}
