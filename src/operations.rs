@@ -136,7 +136,7 @@ pub fn modes(case_json: &str) -> Result<ModesOutput, OperationError> {
     })
 }
 
-/// Elements per messenger arm for the impedance curve (converged: see tests/mesh_convergence.rs).
+/// Elements per messenger arm for the impedance curve (converged: see tests/physics/mesh_convergence.rs).
 const IMPEDANCE_MESSENGER_ELEMENTS: usize = 8;
 
 fn impedance_of(request: input::ImpedanceRequest) -> Result<ImpedanceOutput, OperationError> {

@@ -322,7 +322,7 @@ impl ProgressSink {
 #[cfg(test)]
 mod tests {
     //! The worker machinery with a stand-in optimiser (the real one is
-    //! exercised by tests/service_jobs.rs): panics, the time limit,
+    //! exercised by tests/service/service_jobs.rs): panics, the time limit,
     //! cancellation, the bounded queue and progress.
 
     use super::*;

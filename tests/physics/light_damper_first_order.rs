@@ -5,8 +5,7 @@
 //! the shape and the two part: that is checked too, as the reason the
 //! coupled model exists.
 
-mod common;
-use common::*;
+use crate::common::*;
 use num_complex::Complex64;
 use stockbridge::aeolian::resonance::{forced_response, loops_of};
 use stockbridge::fem::damper::{clamp_dynamic_stiffness, dissipated_power_w};

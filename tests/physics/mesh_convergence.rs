@@ -2,8 +2,7 @@
 //! messenger mesh changes the coupled frequencies less and less, and the
 //! default (10 elements per loop, 4 per arm) is converged to 2e-5.
 
-mod common;
-use common::*;
+use crate::common::*;
 use stockbridge::fem::mesh::MeshSpec;
 use stockbridge::fem::modes::{span_modes, ModeRange};
 use stockbridge::model::{Damper, Support};

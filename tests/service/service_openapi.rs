@@ -3,8 +3,7 @@
 //! every response has a description, and every POST route has an example
 //! request in `api/examples/` that the server accepts.
 
-mod service_support;
-use service_support::*;
+use crate::service_support::*;
 use std::collections::BTreeSet;
 
 const METHODS: [&str; 5] = ["get", "post", "put", "patch", "delete"];

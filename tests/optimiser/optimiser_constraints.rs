@@ -5,8 +5,7 @@
 //! dampers lie within the distance bounds, keep the spacing, stay inside the
 //! mass and ratio bounds, and are placed on the span without overlapping.
 
-mod common;
-use common::*;
+use crate::common::*;
 use proptest::prelude::*;
 use stockbridge::input::{Candidates, SearchSpec};
 use stockbridge::model::End;

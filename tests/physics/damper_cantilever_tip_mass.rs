@@ -5,8 +5,7 @@
 //! for any number of messenger elements; and the damper's frequencies are the
 //! 2-DOF cantilever's.
 
-mod common;
-use common::*;
+use crate::common::*;
 use nalgebra::{DMatrix, Matrix2};
 use stockbridge::fem::damper::damper_matrices;
 use stockbridge::linalg::eigen::lowest_eigenpairs;

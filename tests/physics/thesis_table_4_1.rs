@@ -2,8 +2,7 @@
 //! cable, m 0.8127 kg/m, EI 11.07 N·m²): the FE frequencies equal the exact
 //! eq. 3.14 to 1e-4 relative, on the thesis's three spans.
 
-mod common;
-use common::*;
+use crate::common::*;
 use stockbridge::fem::mesh::MeshSpec;
 use stockbridge::fem::modes::{span_modes, ModeRange};
 use stockbridge::fem::waves::pinned_frequency_hz;

@@ -5,8 +5,7 @@
 //! laws; the two agree to 1e-6 at every resonance of the band (on a mesh fine
 //! enough that the FE interpolation error itself stays below that).
 
-mod common;
-use common::*;
+use crate::common::*;
 use stockbridge::aeolian::resonance::full_response;
 use stockbridge::aeolian::settings::AeolianSettings;
 use stockbridge::fem::mesh::MeshSpec;

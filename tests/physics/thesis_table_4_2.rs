@@ -3,8 +3,7 @@
 //! within 1.5 % on average per span and 5 % on every mode (mode 1 of the
 //! 65 m span is 4.2 % off even for the exact formula: the measurement's).
 
-mod common;
-use common::*;
+use crate::common::*;
 use stockbridge::fem::mesh::MeshSpec;
 use stockbridge::fem::modes::{span_modes, ModeRange};
 use stockbridge::model::Support;

@@ -4,8 +4,7 @@
 //! clamp force is −ω² m (w + v_tip), solved here by hand with the complex
 //! stiffness EI(1 + iη); (2) the rigid-body limit ω → 0, where Z_lab → iω·(total mass).
 
-mod common;
-use common::*;
+use crate::common::*;
 use num_complex::Complex64;
 use stockbridge::fem::impedance::{lab_impedance, LAB_VELOCITY_M_S};
 

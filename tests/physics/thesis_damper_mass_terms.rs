@@ -6,8 +6,7 @@
 //! (2/3)ρA L³ (and with a minus sign on the left), while ½∫ρA(ξθ̇)²dξ gives
 //! (1/3)ρA L³ on both sides; a negative kinetic energy is impossible.
 
-mod common;
-use common::*;
+use crate::common::*;
 use stockbridge::fem::beam::shape;
 use stockbridge::fem::damper::damper_matrices;
 

@@ -5,8 +5,7 @@
 //! The full model answers only at resonances; the fast path is continuous in
 //! f, so it is compared on a fine grid and the envelope is what must agree.
 
-mod common;
-use common::*;
+use crate::common::*;
 use stockbridge::aeolian::fast::{band_grid, FastModel};
 use stockbridge::aeolian::resonance::full_response;
 use stockbridge::aeolian::response::SpanResponse;

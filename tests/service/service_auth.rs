@@ -2,8 +2,7 @@
 //! `STOCKBRIDGE_TOKEN` set every route but health and readiness needs the
 //! token; without it nothing does.
 
-mod service_support;
-use service_support::*;
+use crate::service_support::*;
 
 const TOKEN: &str = "s3cret-token-for-tests";
 

@@ -4,9 +4,7 @@
 //! the cut, end B mirroring, and the clamped-end bending amplitude against the
 //! closed-form wave solution.
 
-mod common;
-
-use common::{arm, place, span};
+use crate::common::{arm, place, span};
 use nalgebra::Matrix2;
 use num_complex::Complex64;
 use std::f64::consts::PI;

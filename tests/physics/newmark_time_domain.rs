@@ -2,8 +2,7 @@
 //! (PHYSICS.md §9 item 8), and a rerun of the thesis's chapter 4.2 forced
 //! vibration of the undamped 372 m ACSR 240/40 span (report only).
 
-mod common;
-use common::*;
+use crate::common::*;
 use num_complex::Complex64;
 use std::f64::consts::PI;
 use stockbridge::fem::assembly::{assemble, System};

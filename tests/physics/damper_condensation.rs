@@ -3,8 +3,7 @@
 //! conductor: solve the whole span (conductor + damper DOFs) under a point
 //! load, then compare D_local·q_local at the clamp with Z·(w, θ).
 
-mod common;
-use common::*;
+use crate::common::*;
 use num_complex::Complex64;
 use stockbridge::fem::assembly::assemble;
 use stockbridge::fem::damper::{clamp_dynamic_stiffness, dynamic_matrix};

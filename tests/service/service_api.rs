@@ -2,8 +2,7 @@
 //! problem+json for 400/404/405/413/422 with field paths, service limits,
 //! health, metrics counters, and many clients at once.
 
-mod service_support;
-use service_support::*;
+use crate::service_support::*;
 use std::time::Duration;
 
 #[test]

@@ -3,8 +3,7 @@
 //! (α evanescent, β propagating wavenumber), found here by bisection, to 1e-4.
 //! Written with sech/tanh so αL of several thousand does not overflow.
 
-mod common;
-use common::*;
+use crate::common::*;
 use stockbridge::fem::mesh::MeshSpec;
 use stockbridge::fem::modes::{span_modes, ModeRange};
 use stockbridge::fem::waves::wavenumbers;

@@ -3,8 +3,7 @@
 //! the bounded queue (429 + Retry-After), cancellation, the job time limit,
 //! and survival of `kill -9`.
 
-mod service_support;
-use service_support::*;
+use crate::service_support::*;
 use std::time::Duration;
 
 /// An optimisation heavy enough to be caught running (3 per end, 3 tensions).

@@ -5,8 +5,7 @@
 //! not stated for this case; the thesis code's values are used. The right
 //! (heavier) arm points toward +x, i.e. toward mid-span.
 
-mod common;
-use common::*;
+use crate::common::*;
 use stockbridge::fem::mesh::MeshSpec;
 use stockbridge::fem::modes::{span_modes, ModeRange};
 use stockbridge::model::Support;

@@ -1,0 +1,8 @@
+//! The input layer and the operations behind it: validation with field
+//! paths, the impedance request, and property tests that no input makes
+//! parsing or an operation panic. One test binary for the group.
+
+mod input_impedance;
+mod input_proptest;
+mod input_validation;
+mod operations_proptest;

@@ -1,0 +1,38 @@
+//! The physics, each module named after the reference it reproduces: the
+//! finite elements against exact solutions and the thesis's tables, the
+//! damper model, the end models and energy balance, and the aeolian laws
+//! (wind power, self-damping, strain, fatigue) against their published check
+//! values. One test binary, so the crate is linked once for all of them.
+
+#[path = "../common/mod.rs"]
+mod common;
+
+// Conductor and span: finite elements against exact solutions and the thesis.
+mod clamped_tensioned_beam_exact;
+mod mesh_convergence;
+mod newmark_time_domain;
+mod thesis_table_4_1;
+mod thesis_table_4_2;
+mod thesis_table_5_2;
+
+// The damper: its matrices, condensation and laboratory impedance.
+mod damper_cantilever_tip_mass;
+mod damper_condensation;
+mod damper_impedance;
+mod thesis_damper_mass_terms;
+
+// Energy balance: full span, fast path end models, light-damper estimate.
+mod classical_energy_balance;
+mod fast_path_vs_full_span;
+mod light_damper_first_order;
+mod semi_infinite_end_model;
+
+// Aeolian laws: wind power, self-damping, strain, tension limits, fatigue.
+mod cigre_safe_border_line;
+mod cigre_tb273_example;
+mod cigre_wind_power_polynomial;
+mod epri_tabulated_wind_curves;
+mod iec_61897_annex_c;
+mod miner_fatigue_response;
+mod poffenberger_swart_aster570;
+mod self_damping_power_laws;

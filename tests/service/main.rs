@@ -1,0 +1,11 @@
+//! The HTTP service against a real `stockbridge serve` process: the
+//! synchronous routes, bearer-token authentication, optimisation jobs, and
+//! the OpenAPI contract. `service_support` starts the servers and speaks
+//! HTTP to them. One test binary for the group.
+
+mod service_support;
+
+mod service_api;
+mod service_auth;
+mod service_jobs;
+mod service_openapi;
