@@ -599,7 +599,7 @@ components:
       type: object
       description: Optimiser search space; every field optional.
       properties:
-        max_per_end: {type: integer, minimum: 0, description: Most dampers per span end (the server caps it, 6 by default).}
+        max_per_end: {type: integer, minimum: 0, maximum: 4, description: 'Most dampers per span end: at most 4, or the server''s lower cap (--max-dampers-per-end).'}
         distance_m:
           type: array
           description: '[min, max] clamp distance from the suspension clamp.'

@@ -4,8 +4,13 @@
 
 use clap::{Parser, Subcommand};
 use std::io::Read;
+use std::path::PathBuf;
 use std::process::ExitCode;
-use stockbridge::operations::{self, OperationError};
+use stockbridge::operations::{
+    self, OperationError, Prepare, PreparedImpedance, PreparedModes, PreparedOptimisation,
+    PreparedResponse, ResponseOutputs,
+};
+use stockbridge::optimise::control::{CancelToken, Progress};
 
 #[derive(Parser)]
 #[command(
@@ -27,10 +32,10 @@ enum Command {
         case: String,
         /// Also write the strain-ratio plot (bare span and with the dampers) to this SVG file.
         #[arg(long)]
-        svg: Option<std::path::PathBuf>,
+        svg: Option<PathBuf>,
         /// Also write the amplitude envelope along the span at the worst resonance to this SVG file.
         #[arg(long)]
-        envelope_svg: Option<std::path::PathBuf>,
+        envelope_svg: Option<PathBuf>,
     },
     /// Best damper count, positions and masses over the band and the scenarios,
     /// beside the rules of thumb; progress on stderr.
@@ -38,14 +43,14 @@ enum Command {
         case: String,
         /// Also write the bar chart of worst ratios per design to this SVG file.
         #[arg(long)]
-        svg: Option<std::path::PathBuf>,
+        svg: Option<PathBuf>,
     },
     /// Laboratory impedance curve of a damper: a catalogue id, DAMPER.json, a request file, or -.
     Impedance {
         damper: String,
         /// Also write the impedance plot (magnitude, phase, power) to this SVG file.
         #[arg(long)]
-        svg: Option<std::path::PathBuf>,
+        svg: Option<PathBuf>,
     },
     /// Run the HTTP API (contract: api/openapi.yaml); STOCKBRIDGE_TOKEN set = bearer auth.
     Serve(stockbridge::service::ServeArgs),
@@ -100,69 +105,79 @@ fn run(cli: Cli) -> Result<(), String> {
         Command::Healthcheck(args) => stockbridge::service::healthcheck(&args),
         Command::Modes { case } => {
             let text = read_source(&case)?;
-            print_json(&operations::modes(&text).map_err(|e| report(&e))?)
+            let prepared = PreparedModes::from_json(&text).map_err(|e| report(&e))?;
+            print_json(&prepared.compute().map_err(|e| report(&e))?)
         }
         Command::Response {
             case,
             svg,
             envelope_svg,
-        } => {
-            let text = read_source(&case)?;
-            print_json(&operations::response(&text).map_err(|e| report(&e))?)?;
-            if let Some(path) = svg {
-                let plot = operations::response_svg(&text).map_err(|e| report(&e))?;
-                std::fs::write(&path, plot)
-                    .map_err(|e| format!("writing {}: {e}", path.display()))?;
-            }
-            if let Some(path) = envelope_svg {
-                let plot = operations::envelope_svg(&text).map_err(|e| report(&e))?;
-                std::fs::write(&path, plot)
-                    .map_err(|e| format!("writing {}: {e}", path.display()))?;
-            }
-            Ok(())
-        }
-        Command::Optimise { case, svg } => {
-            let text = read_source(&case)?;
-            let bar = indicatif::ProgressBar::new(1000);
-            bar.set_style(
-                indicatif::ProgressStyle::with_template("{bar:40} {percent:>3}% {msg}")
-                    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-            );
-            let on_progress = |p: stockbridge::optimise::control::Progress| {
-                bar.set_position((p.fraction * 1000.0) as u64);
-                let best = p
-                    .best_ratio
-                    .map_or(String::new(), |b| format!(", best worst ratio {b:.3}"));
-                bar.set_message(format!("{} evaluations{best}", p.evaluations));
-            };
-            let cancel = stockbridge::optimise::control::CancelToken::new();
-            let out = operations::optimise(&text, &on_progress, &cancel).map_err(|e| report(&e));
-            bar.finish_and_clear();
-            let out = out?;
-            print_json(&out)?;
-            if let Some(path) = svg {
-                let plot = operations::optimisation_svg(&out);
-                std::fs::write(&path, plot)
-                    .map_err(|e| format!("writing {}: {e}", path.display()))?;
-            }
-            Ok(())
-        }
-        Command::Impedance { damper, svg } => {
-            // A bare catalogue id is not a file: let the input layer decide.
-            let text = if damper == "-" || std::path::Path::new(&damper).is_file() {
-                read_source(&damper)?
-            } else {
-                damper
-            };
-            let out = operations::impedance_cli(&text).map_err(|e| report(&e))?;
-            print_json(&out)?;
-            if let Some(path) = svg {
-                std::fs::write(&path, operations::impedance_svg(&out))
-                    .map_err(|e| format!("writing {}: {e}", path.display()))?;
-            }
-            Ok(())
-        }
+        } => response(&case, svg, envelope_svg),
+        Command::Optimise { case, svg } => optimise(&case, svg),
+        Command::Impedance { damper, svg } => impedance(damper, svg),
     }
+}
+
+/// `response`: the case is prepared and computed once; the answer and both
+/// plots come from that one run.
+fn response(case: &str, svg: Option<PathBuf>, envelope_svg: Option<PathBuf>) -> Result<(), String> {
+    let text = read_source(case)?;
+    let wanted = ResponseOutputs {
+        strain_svg: svg.is_some(),
+        envelope_svg: envelope_svg.is_some(),
+    };
+    let run = PreparedResponse::from_json(&text)
+        .and_then(|p| p.compute(wanted))
+        .map_err(|e| report(&e))?;
+    print_json(run.answer())?;
+    write_svg(svg, || run.strain_svg())?;
+    write_svg(envelope_svg, || run.envelope_svg())
+}
+
+/// `optimise`, with a progress bar on stderr.
+fn optimise(case: &str, svg: Option<PathBuf>) -> Result<(), String> {
+    let text = read_source(case)?;
+    let prepared = PreparedOptimisation::from_json(&text).map_err(|e| report(&e))?;
+    let bar = indicatif::ProgressBar::new(1000);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {percent:>3}% {msg}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let on_progress = |p: Progress| {
+        bar.set_position((p.fraction * 1000.0) as u64);
+        let best = p
+            .best_ratio
+            .map_or(String::new(), |b| format!(", best worst ratio {b:.3}"));
+        bar.set_message(format!("{} evaluations{best}", p.evaluations));
+    };
+    let out = prepared.run(&on_progress, &CancelToken::new());
+    bar.finish_and_clear();
+    let out = out.map_err(|e| report(&e))?;
+    print_json(&out)?;
+    write_svg(svg, || Some(operations::optimisation_svg(&out)))
+}
+
+/// `impedance`: a bare catalogue id is not a file, so the input layer decides.
+fn impedance(damper: String, svg: Option<PathBuf>) -> Result<(), String> {
+    let text = if damper == "-" || std::path::Path::new(&damper).is_file() {
+        read_source(&damper)?
+    } else {
+        damper
+    };
+    let out = PreparedImpedance::from_cli(&text)
+        .and_then(PreparedImpedance::compute)
+        .map_err(|e| report(&e))?;
+    print_json(&out)?;
+    write_svg(svg, || Some(operations::impedance_svg(&out)))
+}
+
+/// Draw a plot and write it to `path` when one was asked for.
+fn write_svg(path: Option<PathBuf>, plot: impl FnOnce() -> Option<String>) -> Result<(), String> {
+    let Some(path) = path else {
+        return Ok(());
+    };
+    let svg = plot().ok_or_else(|| format!("{}: no plot was drawn", path.display()))?;
+    std::fs::write(&path, svg).map_err(|e| format!("writing {}: {e}", path.display()))
 }
 
 fn main() -> ExitCode {

@@ -1,31 +1,55 @@
-//! The operations every interface offers (the CLI and the HTTP service): each takes
-//! the request JSON text, resolves it through `input`, computes with the
-//! physics layers and returns the serialisable answer of PRODUCT.md "Key
-//! output fields". One implementation, so CLI and service cannot drift.
+//! The operations every interface offers (the CLI and the HTTP service).
+//!
+//! Each operation is *prepared* once: the request text is parsed, resolved
+//! through `input` and checked up to the computation. Preparation is the one
+//! validation path: the CLI, the synchronous routes and the job submission
+//! all call it, so a request one of them refuses is refused by all, with the
+//! same field paths. The prepared value then computes once, and the JSON
+//! answer and every picture are drawn from that one result:
+//!
+//! - [`PreparedModes`] → [`ModesOutput`];
+//! - [`PreparedResponse`] → [`ResponseRun`]: the [`ResponseOutput`], and the
+//!   strain-ratio and envelope SVGs when [`ResponseOutputs`] asks for them;
+//! - [`PreparedOptimisation`] → [`OptimiseOutput`] (and [`optimisation_svg`]);
+//! - [`PreparedImpedance`] → [`ImpedanceOutput`] (and [`impedance_svg`]).
+//!
+//! [`modes`], [`response`], [`optimise`], [`impedance`] and
+//! [`impedance_cli`] prepare and compute in one call.
+//!
+//! The calls into the input and aeolian layers that resolve a case are each
+//! made in one place: [`resolve_case_text`], [`aeolian_settings`] and
+//! [`resolve_optimisation`].
 
 use crate::aeolian::fast::{band_grid, FastModel};
 use crate::aeolian::life::{fatigue_summary, FatigueSummary};
-use crate::aeolian::resonance::{full_response_with_system, worst_envelope};
+use crate::aeolian::resonance::{full_response_with_system, worst_envelope, Envelope};
 use crate::aeolian::response::SpanResponse;
 use crate::aeolian::settings::{scenario_settings, AeolianSettings};
 use crate::aeolian::settings::{settings_from_case, CONDUCTOR_SHAPE_LOSS_FACTOR};
 use crate::fem::impedance::{frequency_grid, lab_impedance, ImpedancePoint};
 use crate::fem::mesh::MeshSpec;
-use crate::fem::modes::{span_modes, ModeRange};
+use crate::fem::modes::{span_modes, ModalSolution, ModeRange};
 use crate::fem::FemError;
-use crate::input::{self, FieldError, InputError, MeshOptions, ModesRequest};
+use crate::input::SearchSpec;
+use crate::input::{self, FieldError, InputError, MeshOptions, ModesRequest, ResponseModel};
+use crate::model::{End, Span};
 use crate::optimise::control::{CancelToken, Progress};
 use crate::optimise::objective::{EvalError, ScenarioModel, SEARCH_BAND_POINTS};
 use crate::optimise::{OptimisationResult, Problem};
 use serde::Serialize;
 
-/// Why an operation gave no answer.
+/// Most dampers on one span end an optimiser search may ask for: the input
+/// layer's limit, which the service's `--max-dampers-per-end` defaults to.
+pub const MAX_DAMPERS_PER_END: usize = input::search::MAX_PER_END;
+
+/// Why an operation gave no answer. The interfaces map the kinds to their
+/// own signals (the service to HTTP statuses, the CLI to its exit status).
 #[derive(Debug, thiserror::Error)]
 pub enum OperationError {
-    /// The request is malformed or not a real span (400 / 422, with field paths).
+    /// The request is malformed, or not a real span (with field paths).
     #[error("{0}")]
     Input(#[from] InputError),
-    /// The computation itself failed (500): a defect or a numerical breakdown.
+    /// The computation itself failed: a defect or a numerical breakdown.
     #[error("computation failed: {0}")]
     Compute(FemError),
     /// Stopped on request.
@@ -34,14 +58,6 @@ pub enum OperationError {
 }
 
 impl OperationError {
-    pub fn http_status(&self) -> u16 {
-        match self {
-            OperationError::Input(e) => e.http_status(),
-            OperationError::Compute(_) => 500,
-            OperationError::Cancelled => 409,
-        }
-    }
-
     /// A physics error caused by what the user asked for becomes a field error.
     fn from_fem(e: FemError, path: &str) -> Self {
         match e {
@@ -55,6 +71,65 @@ impl OperationError {
         }
     }
 }
+
+/// How many dampers a request puts on each end, for an interface's limits.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct DamperCounts {
+    /// The case's dampers on end A and on end B.
+    pub per_end: [usize; 2],
+    /// The optimiser's dampers per end (given or defaulted); None outside an optimisation.
+    pub search_max_per_end: Option<usize>,
+}
+
+/// A case operation prepared from its request text: everything up to the
+/// computation has been checked.
+pub trait Prepare: Sized {
+    /// Parse, resolve and check the request.
+    fn from_json(text: &str) -> Result<Self, OperationError>;
+    /// What the request asks of the model's size.
+    fn damper_counts(&self) -> DamperCounts;
+}
+
+/// A case parsed and resolved: the one place a case's text is read.
+struct CaseInput {
+    raw: input::Case,
+    case: input::ResolvedCase,
+}
+
+impl CaseInput {
+    fn per_end(&self) -> [usize; 2] {
+        let on = |end| self.raw.dampers.iter().filter(|d| d.end == end).count();
+        [on(End::A), on(End::B)]
+    }
+}
+
+/// Parse a case and resolve it into the model.
+fn resolve_case_text(text: &str) -> Result<CaseInput, OperationError> {
+    let raw = input::parse_case(text)?;
+    let case = input::resolve_case(&raw)?;
+    Ok(CaseInput { raw, case })
+}
+
+/// The aeolian settings of a resolved case, with the assumptions they add.
+fn aeolian_settings(
+    case: &input::ResolvedCase,
+) -> Result<(AeolianSettings, Vec<String>), OperationError> {
+    let mut assumptions = Vec::new();
+    let settings = settings_from_case(case, &mut assumptions)?;
+    Ok((settings, assumptions))
+}
+
+/// The mesh specification a case asks for, with `top_frequency_hz` as a floor.
+fn mesh_spec(options: &MeshOptions) -> MeshSpec {
+    MeshSpec {
+        top_frequency_hz: options.top_frequency_hz.unwrap_or(0.0),
+        elements_per_half_wave: options.elements_per_half_wave as usize,
+        max_element_m: options.max_element_m,
+        messenger_elements: options.messenger_elements as usize,
+    }
+}
+
+// ---------------------------------------------------------------- modes
 
 #[derive(Debug, Clone, Serialize)]
 pub struct ModeOut {
@@ -79,6 +154,83 @@ pub struct ModesOutput {
     pub assumptions: Vec<String>,
 }
 
+/// A modes request, resolved.
+#[derive(Debug, Clone)]
+pub struct PreparedModes {
+    span: Span,
+    range: ModeRange,
+    mesh: MeshSpec,
+    per_end: [usize; 2],
+    assumptions: Vec<String>,
+}
+
+impl Prepare for PreparedModes {
+    fn from_json(text: &str) -> Result<Self, OperationError> {
+        let input = resolve_case_text(text)?;
+        let per_end = input.per_end();
+        let case = input.case;
+        let range = match case.modes {
+            ModesRequest::Count(n) => ModeRange::Count(n),
+            ModesRequest::Band { from_hz, to_hz } => ModeRange::Interval { from_hz, to_hz },
+        };
+        Ok(PreparedModes {
+            mesh: mesh_spec(&case.mesh),
+            span: case.span,
+            range,
+            per_end,
+            assumptions: case.assumptions,
+        })
+    }
+
+    fn damper_counts(&self) -> DamperCounts {
+        DamperCounts {
+            per_end: self.per_end,
+            search_max_per_end: None,
+        }
+    }
+}
+
+impl PreparedModes {
+    /// Natural frequencies of the coupled span.
+    pub fn compute(self) -> Result<ModesOutput, OperationError> {
+        let solution = span_modes(&self.span, self.range, &self.mesh)
+            .map_err(|e| OperationError::from_fem(e, "modes"))?;
+        let mut assumptions = self.assumptions;
+        assumptions.push(format!(
+            "mesh used: {} conductor elements ({} per loop at {:.3} Hz, graded at clamps), {} elements per messenger arm",
+            solution.system.mesh.elements(),
+            solution.mesh.elements_per_half_wave,
+            solution.mesh.top_frequency_hz,
+            solution.mesh.messenger_elements
+        ));
+        Ok(ModesOutput {
+            modes: solution
+                .modes
+                .iter()
+                .map(|m| ModeOut {
+                    index: m.index,
+                    frequency_hz: m.frequency_hz,
+                })
+                .collect(),
+            dofs: solution.system.dofs.count,
+            mesh: MeshOut {
+                elements: solution.system.mesh.elements(),
+                top_frequency_hz: solution.mesh.top_frequency_hz,
+                elements_per_half_wave: solution.mesh.elements_per_half_wave,
+                messenger_elements: solution.mesh.messenger_elements,
+            },
+            assumptions,
+        })
+    }
+}
+
+/// Natural frequencies of the coupled span: prepare, then compute.
+pub fn modes(case_json: &str) -> Result<ModesOutput, OperationError> {
+    PreparedModes::from_json(case_json)?.compute()
+}
+
+// ---------------------------------------------------------------- impedance
+
 /// Answer of `impedance`.
 #[derive(Debug, Clone, Serialize)]
 pub struct ImpedanceOutput {
@@ -88,77 +240,50 @@ pub struct ImpedanceOutput {
     pub assumptions: Vec<String>,
 }
 
-/// The mesh specification a case asks for, with `top_frequency_hz` as a floor.
-pub fn mesh_spec(options: &MeshOptions) -> MeshSpec {
-    MeshSpec {
-        top_frequency_hz: options.top_frequency_hz.unwrap_or(0.0),
-        elements_per_half_wave: options.elements_per_half_wave as usize,
-        max_element_m: options.max_element_m,
-        messenger_elements: options.messenger_elements as usize,
-    }
-}
-
-/// Natural frequencies of the coupled span (PHYSICS.md §4).
-pub fn modes(case_json: &str) -> Result<ModesOutput, OperationError> {
-    let case = input::load_case(case_json)?;
-    let range = match case.modes {
-        ModesRequest::Count(n) => ModeRange::Count(n),
-        ModesRequest::Band { from_hz, to_hz } => ModeRange::Interval { from_hz, to_hz },
-    };
-    let spec = mesh_spec(&case.mesh);
-    let solution =
-        span_modes(&case.span, range, &spec).map_err(|e| OperationError::from_fem(e, "modes"))?;
-    let mut assumptions = case.assumptions;
-    assumptions.push(format!(
-        "mesh used: {} conductor elements ({} per loop at {:.3} Hz, graded at clamps), {} elements per messenger arm",
-        solution.system.mesh.elements(),
-        solution.mesh.elements_per_half_wave,
-        solution.mesh.top_frequency_hz,
-        solution.mesh.messenger_elements
-    ));
-    Ok(ModesOutput {
-        modes: solution
-            .modes
-            .iter()
-            .map(|m| ModeOut {
-                index: m.index,
-                frequency_hz: m.frequency_hz,
-            })
-            .collect(),
-        dofs: solution.system.dofs.count,
-        mesh: MeshOut {
-            elements: solution.system.mesh.elements(),
-            top_frequency_hz: solution.mesh.top_frequency_hz,
-            elements_per_half_wave: solution.mesh.elements_per_half_wave,
-            messenger_elements: solution.mesh.messenger_elements,
-        },
-        assumptions,
-    })
-}
-
 /// Elements per messenger arm for the impedance curve (converged: see tests/mesh_convergence.rs).
 const IMPEDANCE_MESSENGER_ELEMENTS: usize = 8;
 
-fn impedance_of(request: input::ImpedanceRequest) -> Result<ImpedanceOutput, OperationError> {
-    let grid = frequency_grid(request.from_hz, request.to_hz, request.points);
-    let points = lab_impedance(&request.damper, &grid, IMPEDANCE_MESSENGER_ELEMENTS)
-        .map_err(|e| OperationError::from_fem(e, "damper"))?;
-    Ok(ImpedanceOutput {
-        damper: request.damper.id.clone(),
-        points,
-        assumptions: request.assumptions,
-    })
+/// An impedance request, resolved.
+#[derive(Debug, Clone)]
+pub struct PreparedImpedance {
+    request: input::ImpedanceRequest,
 }
 
-/// Laboratory impedance curve of a damper from the HTTP request form
-/// `{"damper": id or object, "from_hz", "to_hz", "points"}`.
+impl PreparedImpedance {
+    /// The HTTP request form `{"damper": id or object, "from_hz", "to_hz", "points"}`.
+    pub fn from_json(request_json: &str) -> Result<Self, OperationError> {
+        let request = input::parse_impedance_request(request_json)?;
+        Ok(PreparedImpedance { request })
+    }
+
+    /// The CLI form: a catalogue id, a damper object, or a full request.
+    pub fn from_cli(arg_or_json: &str) -> Result<Self, OperationError> {
+        let request = input::parse_impedance_cli(arg_or_json)?;
+        Ok(PreparedImpedance { request })
+    }
+
+    /// The laboratory impedance curve of the damper.
+    pub fn compute(self) -> Result<ImpedanceOutput, OperationError> {
+        let request = self.request;
+        let grid = frequency_grid(request.from_hz, request.to_hz, request.points);
+        let points = lab_impedance(&request.damper, &grid, IMPEDANCE_MESSENGER_ELEMENTS)
+            .map_err(|e| OperationError::from_fem(e, "damper"))?;
+        Ok(ImpedanceOutput {
+            damper: request.damper.id.clone(),
+            points,
+            assumptions: request.assumptions,
+        })
+    }
+}
+
+/// Laboratory impedance curve of a damper from the HTTP request form.
 pub fn impedance(request_json: &str) -> Result<ImpedanceOutput, OperationError> {
-    impedance_of(input::parse_impedance_request(request_json)?)
+    PreparedImpedance::from_json(request_json)?.compute()
 }
 
-/// The CLI form: a catalogue id, a damper object, or a full request.
+/// Laboratory impedance curve of a damper from the CLI form.
 pub fn impedance_cli(arg_or_json: &str) -> Result<ImpedanceOutput, OperationError> {
-    impedance_of(input::parse_impedance_cli(arg_or_json)?)
+    PreparedImpedance::from_cli(arg_or_json)?.compute()
 }
 
 /// The impedance curve as an SVG plot (magnitude, phase, power at 0.1 m/s).
@@ -170,12 +295,14 @@ pub fn impedance_svg(out: &ImpedanceOutput) -> String {
     crate::plot::impedance_svg(&out.points, &title)
 }
 
+// ---------------------------------------------------------------- response
+
 /// Answer of `response`.
 #[derive(Debug, Clone, Serialize)]
 pub struct ResponseOutput {
-    /// "full": every resonance of the coupled span (PHYSICS.md §7); "fast":
-    /// semi-infinite end models on a frequency grid (the optimiser's model).
-    pub model: &'static str,
+    /// `full`: every resonance of the coupled span; `fast`: semi-infinite end
+    /// models on a frequency grid (the optimiser's model).
+    pub model: ResponseModel,
     #[serde(flatten)]
     pub response: SpanResponse,
     pub limit: input::LimitInput,
@@ -187,107 +314,233 @@ pub struct ResponseOutput {
     pub assumptions: Vec<String>,
 }
 
-/// The response of a resolved span with the case's chosen model.
-fn span_response(
-    case: &input::ResolvedCase,
-    span: &crate::model::Span,
-    settings: &AeolianSettings,
-    assumptions: &mut Vec<String>,
-) -> Result<(SpanResponse, usize, &'static str), OperationError> {
-    let mut spec = mesh_spec(&case.mesh);
-    spec.top_frequency_hz = spec.top_frequency_hz.max(settings.band_hz()[1]);
-    let numbers: Vec<usize> = case.damper_case_indices.iter().map(|i| i + 1).collect();
-    let fem = |e| OperationError::from_fem(e, "wind.speed_m_s");
-    match case.response_model {
-        input::ResponseModel::Full => {
-            assumptions.push(format!(
-                "full model: conductor structural loss factor {CONDUCTOR_SHAPE_LOSS_FACTOR:e} used only to keep the resonant shape finite; its dissipation is the self-damping law's"
-            ));
-            let (r, solution) =
-                full_response_with_system(span, settings, &spec, &numbers).map_err(fem)?;
-            Ok((r, solution.system.dofs.count, "full"))
-        }
-        input::ResponseModel::Fast => {
-            assumptions.push(format!(
-                "fast model: uniform loops over the span, end regions exact with semi-infinite terminations, {} frequencies across the band",
-                case.response_points
-            ));
-            let model = FastModel::new(span, &spec).map_err(fem)?;
-            let r = model
-                .response(
-                    settings,
-                    &band_grid(settings, case.response_points),
-                    &numbers,
-                )
-                .map_err(fem)?;
-            Ok((r, model.dofs(), "fast"))
+/// The pictures a response run draws besides its JSON answer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct ResponseOutputs {
+    /// Worst strain ratio against wind speed, bare span and with the dampers.
+    pub strain_svg: bool,
+    /// Amplitude along the span at the worst resonance of the full model.
+    pub envelope_svg: bool,
+}
+
+/// A response case, resolved with its aeolian settings.
+#[derive(Debug, Clone)]
+pub struct PreparedResponse {
+    case: input::ResolvedCase,
+    settings: AeolianSettings,
+    mesh: MeshSpec,
+    /// The damper numbers the answer names (1-based case order).
+    numbers: Vec<usize>,
+    per_end: [usize; 2],
+    assumptions: Vec<String>,
+}
+
+impl Prepare for PreparedResponse {
+    fn from_json(text: &str) -> Result<Self, OperationError> {
+        let input = resolve_case_text(text)?;
+        let per_end = input.per_end();
+        let case = input.case;
+        let (settings, settings_notes) = aeolian_settings(&case)?;
+        let mut assumptions = case.assumptions.clone();
+        assumptions.extend(settings_notes);
+        let mut mesh = mesh_spec(&case.mesh);
+        mesh.top_frequency_hz = mesh.top_frequency_hz.max(settings.band_hz()[1]);
+        let numbers = case.damper_case_indices.iter().map(|i| i + 1).collect();
+        Ok(PreparedResponse {
+            case,
+            settings,
+            mesh,
+            numbers,
+            per_end,
+            assumptions,
+        })
+    }
+
+    fn damper_counts(&self) -> DamperCounts {
+        DamperCounts {
+            per_end: self.per_end,
+            search_max_per_end: None,
         }
     }
 }
 
-/// Aeolian response over the band (PRODUCT.md "response").
-pub fn response(case_json: &str) -> Result<ResponseOutput, OperationError> {
-    let case = input::load_case(case_json)?;
-    let mut assumptions = case.assumptions.clone();
-    let settings = settings_from_case(&case, &mut assumptions)?;
-    let (response, dofs, model) = span_response(&case, &case.span, &settings, &mut assumptions)?;
-    let fatigue = settings
-        .climate
-        .as_ref()
-        .map(|c| fatigue_summary(&response, c, settings.speed_m_s, settings.layers));
-    Ok(ResponseOutput {
-        model,
-        fatigue,
-        response,
-        limit: case.limit,
-        band_hz: settings.band_hz(),
-        dofs,
-        assumptions,
-    })
+/// The response of one span with the case's model.
+struct ModelResponse {
+    response: SpanResponse,
+    dofs: usize,
+    /// The full model's modes, when the full model answered.
+    full: Option<ModalSolution>,
 }
 
-/// The response as an SVG plot: worst strain ratio against wind speed, for
-/// the bare span and for the case's dampers, with the limit line.
-pub fn response_svg(case_json: &str) -> Result<String, OperationError> {
-    let case = input::load_case(case_json)?;
-    let mut assumptions = Vec::new();
-    let settings = settings_from_case(&case, &mut assumptions)?;
-    let (damped, _, _) = span_response(&case, &case.span, &settings, &mut assumptions)?;
-    let mut bare_span = case.span.clone();
-    bare_span.dampers.clear();
-    let (bare, _, _) = span_response(&case, &bare_span, &settings, &mut assumptions)?;
-    let label = limit_label(&case.limit);
-    let mut series: Vec<(&str, &SpanResponse)> = vec![("bare span", &bare)];
-    if !case.span.dampers.is_empty() {
-        series.push(("with the dampers given", &damped));
+/// The bare span's response, for the strain plot.
+#[derive(Debug, Clone)]
+enum BareSpan {
+    NotAsked,
+    /// The case has no dampers: the bare span is the case's span.
+    SameAsCase,
+    Computed(SpanResponse),
+}
+
+/// One computed response: the JSON answer and the pictures asked for, from
+/// the same solutions.
+#[derive(Debug, Clone)]
+pub struct ResponseRun {
+    answer: ResponseOutput,
+    bare: BareSpan,
+    /// The worst resonance's envelope, when asked for (None inside: no
+    /// counted clamp vibrates).
+    envelope: Option<Option<Envelope>>,
+}
+
+impl PreparedResponse {
+    /// Compute the response once, and what `wanted` asks for beside it: the
+    /// bare span only for the strain plot, the full model for the envelope
+    /// only when the case chose the fast one.
+    pub fn compute(self, wanted: ResponseOutputs) -> Result<ResponseRun, OperationError> {
+        let mut assumptions = self.assumptions.clone();
+        let damped = self.model_response(&self.case.span, &mut assumptions)?;
+        let bare = if !wanted.strain_svg {
+            BareSpan::NotAsked
+        } else if self.case.span.dampers.is_empty() {
+            BareSpan::SameAsCase
+        } else {
+            let mut bare_span = self.case.span.clone();
+            bare_span.dampers.clear();
+            BareSpan::Computed(self.model_response(&bare_span, &mut Vec::new())?.response)
+        };
+        let envelope = if wanted.envelope_svg {
+            Some(self.envelope(&damped)?)
+        } else {
+            None
+        };
+        Ok(ResponseRun {
+            answer: self.answer(damped, assumptions),
+            bare,
+            envelope,
+        })
     }
-    Ok(crate::plot::response_svg(&series, &label))
+
+    /// The response of `span` with the case's chosen model; the model's
+    /// assumption is appended.
+    fn model_response(
+        &self,
+        span: &Span,
+        assumptions: &mut Vec<String>,
+    ) -> Result<ModelResponse, OperationError> {
+        match self.case.response_model {
+            ResponseModel::Full => {
+                assumptions.push(format!(
+                    "full model: conductor structural loss factor {CONDUCTOR_SHAPE_LOSS_FACTOR:e} used only to keep the resonant shape finite; its dissipation is the self-damping law's"
+                ));
+                let (response, solution) = self.full_response(span)?;
+                Ok(ModelResponse {
+                    response,
+                    dofs: solution.system.dofs.count,
+                    full: Some(solution),
+                })
+            }
+            ResponseModel::Fast => {
+                assumptions.push(format!(
+                    "fast model: uniform loops over the span, end regions exact with semi-infinite terminations, {} frequencies across the band",
+                    self.case.response_points
+                ));
+                let fem = |e| OperationError::from_fem(e, "wind.speed_m_s");
+                let model = FastModel::new(span, &self.mesh).map_err(fem)?;
+                let grid = band_grid(&self.settings, self.case.response_points);
+                let response = model
+                    .response(&self.settings, &grid, &self.numbers)
+                    .map_err(fem)?;
+                Ok(ModelResponse {
+                    response,
+                    dofs: model.dofs(),
+                    full: None,
+                })
+            }
+        }
+    }
+
+    /// Every resonance of the coupled span, with the modes they came from.
+    fn full_response(&self, span: &Span) -> Result<(SpanResponse, ModalSolution), OperationError> {
+        full_response_with_system(span, &self.settings, &self.mesh, &self.numbers)
+            .map_err(|e| OperationError::from_fem(e, "wind.speed_m_s"))
+    }
+
+    /// The envelope at the worst resonance of the full model, reusing the
+    /// case's response when the full model gave it.
+    fn envelope(&self, damped: &ModelResponse) -> Result<Option<Envelope>, OperationError> {
+        let fem = |e| OperationError::from_fem(e, "wind.speed_m_s");
+        match &damped.full {
+            Some(solution) => worst_envelope(solution, &damped.response).map_err(fem),
+            None => {
+                let (response, solution) = self.full_response(&self.case.span)?;
+                worst_envelope(&solution, &response).map_err(fem)
+            }
+        }
+    }
+
+    fn answer(&self, damped: ModelResponse, assumptions: Vec<String>) -> ResponseOutput {
+        let settings = &self.settings;
+        let fatigue = settings
+            .climate
+            .as_ref()
+            .map(|c| fatigue_summary(&damped.response, c, settings.speed_m_s, settings.layers));
+        ResponseOutput {
+            model: self.case.response_model,
+            fatigue,
+            response: damped.response,
+            limit: self.case.limit,
+            band_hz: settings.band_hz(),
+            dofs: damped.dofs,
+            assumptions,
+        }
+    }
 }
 
-/// The amplitude envelope along the span at the worst resonance of the full
-/// model (whatever `response.model` says: only the full model has a span shape).
-pub fn envelope_svg(case_json: &str) -> Result<String, OperationError> {
-    let case = input::load_case(case_json)?;
-    let mut assumptions = Vec::new();
-    let settings = settings_from_case(&case, &mut assumptions)?;
-    let mut spec = mesh_spec(&case.mesh);
-    spec.top_frequency_hz = spec.top_frequency_hz.max(settings.band_hz()[1]);
-    let numbers: Vec<usize> = case.damper_case_indices.iter().map(|i| i + 1).collect();
-    let fem = |e| OperationError::from_fem(e, "wind.speed_m_s");
-    let (response, solution) =
-        full_response_with_system(&case.span, &settings, &spec, &numbers).map_err(fem)?;
-    let envelope = worst_envelope(&solution, &response).map_err(fem)?;
-    Ok(match envelope {
-        Some(e) => crate::plot::envelope_svg(
-            &e.x_m,
-            &e.amplitude_zp_m,
-            &format!(
-                "Amplitude along the span at the worst resonance, {:.2} Hz",
-                e.frequency_hz
+impl ResponseRun {
+    /// The JSON answer.
+    pub fn answer(&self) -> &ResponseOutput {
+        &self.answer
+    }
+
+    pub fn into_answer(self) -> ResponseOutput {
+        self.answer
+    }
+
+    /// The strain-ratio plot: worst ratio against wind speed for the bare
+    /// span and for the case's dampers, with the limit line. None unless asked for.
+    pub fn strain_svg(&self) -> Option<String> {
+        let damped = &self.answer.response;
+        let bare = match &self.bare {
+            BareSpan::NotAsked => return None,
+            BareSpan::SameAsCase => damped,
+            BareSpan::Computed(bare) => bare,
+        };
+        let mut series: Vec<(&str, &SpanResponse)> = vec![("bare span", bare)];
+        if matches!(self.bare, BareSpan::Computed(_)) {
+            series.push(("with the dampers given", damped));
+        }
+        Some(crate::plot::response_svg(
+            &series,
+            &limit_label(&self.answer.limit),
+        ))
+    }
+
+    /// The amplitude envelope along the span at the worst resonance of the
+    /// full model (whatever the case's model: only the full model has a span
+    /// shape). None unless asked for.
+    pub fn envelope_svg(&self) -> Option<String> {
+        Some(match self.envelope.as_ref()? {
+            Some(e) => crate::plot::envelope_svg(
+                &e.x_m,
+                &e.amplitude_zp_m,
+                &format!(
+                    "Amplitude along the span at the worst resonance, {:.2} Hz",
+                    e.frequency_hz
+                ),
             ),
-        ),
-        None => crate::plot::envelope_svg(&[], &[], "No counted clamp vibrates"),
-    })
+            None => crate::plot::envelope_svg(&[], &[], "No counted clamp vibrates"),
+        })
+    }
 }
 
 fn limit_label(limit: &input::LimitInput) -> String {
@@ -300,6 +553,14 @@ fn limit_label(limit: &input::LimitInput) -> String {
     }
 }
 
+/// Aeolian response over the band: prepare, then compute the JSON answer.
+pub fn response(case_json: &str) -> Result<ResponseOutput, OperationError> {
+    let run = PreparedResponse::from_json(case_json)?.compute(ResponseOutputs::default())?;
+    Ok(run.into_answer())
+}
+
+// ---------------------------------------------------------------- optimise
+
 /// Answer of `optimise`.
 #[derive(Debug, Clone, Serialize)]
 pub struct OptimiseOutput {
@@ -309,23 +570,31 @@ pub struct OptimiseOutput {
     pub assumptions: Vec<String>,
 }
 
-/// Damper placement optimisation (PRODUCT.md "optimisation request/result").
-pub fn optimise(
-    request_json: &str,
-    on_progress: &(dyn Fn(Progress) + Sync),
-    cancel: &CancelToken,
-) -> Result<OptimiseOutput, OperationError> {
-    let raw = input::parse_case(request_json)?;
-    let case = input::resolve_case(&raw)?;
-    let mut assumptions = case.assumptions.clone();
-    if !case.span.dampers.is_empty() {
-        assumptions.push("dampers: the case's dampers are ignored by the optimiser (they only name default candidates)".into());
-    }
-    let base = settings_from_case(&case, &mut assumptions)?;
-    let spec = input::resolve_search(&raw, &case, &mut assumptions)?;
+/// An optimisation request resolved into the optimiser's problem: the case,
+/// its search space and the aeolian settings of every scenario.
+#[derive(Debug, Clone)]
+pub struct PreparedOptimisation {
+    /// The span without the case's dampers.
+    span: Span,
+    spec: SearchSpec,
+    scenarios: Vec<ScenarioModel>,
+    mesh: MeshSpec,
+    limit: input::LimitInput,
+    per_end: [usize; 2],
+    assumptions: Vec<String>,
+}
+
+/// The search space and the scenarios' settings of a resolved case, with
+/// the assumptions they add: the one place the optimiser's inputs are resolved.
+fn resolve_optimisation(
+    input: &CaseInput,
+    base: &AeolianSettings,
+    assumptions: &mut Vec<String>,
+) -> Result<(SearchSpec, Vec<ScenarioModel>), OperationError> {
+    let spec = input::resolve_search(&input.raw, &input.case, assumptions)?;
     let mut scenarios = Vec::new();
     for sc in &spec.scenarios {
-        let settings = scenario_settings(&base, &case, sc)?;
+        let settings = scenario_settings(base, &input.case, sc)?;
         scenarios.push(ScenarioModel {
             label: sc.label.clone(),
             tension_n: sc.tension_n,
@@ -333,31 +602,84 @@ pub fn optimise(
             settings,
         });
     }
-    let mut mesh = mesh_spec(&case.mesh);
-    let top = scenarios
-        .iter()
-        .map(|s| s.settings.band_hz()[1])
-        .fold(0.0, f64::max);
-    mesh.top_frequency_hz = mesh.top_frequency_hz.max(top);
-    let mut span = case.span.clone();
-    span.dampers.clear();
-    let problem = Problem {
-        span,
-        verify: spec.verify,
-        spec,
-        scenarios,
-        mesh,
-        assumptions: &mut assumptions,
-    };
-    let result = crate::optimise::optimise(problem, cancel, on_progress).map_err(|e| match e {
-        EvalError::Cancelled => OperationError::Cancelled,
-        EvalError::Fem(f) => OperationError::from_fem(f, "search"),
-    })?;
-    Ok(OptimiseOutput {
-        result,
-        limit: case.limit,
-        assumptions,
-    })
+    Ok((spec, scenarios))
+}
+
+impl Prepare for PreparedOptimisation {
+    fn from_json(text: &str) -> Result<Self, OperationError> {
+        let input = resolve_case_text(text)?;
+        let case = &input.case;
+        let mut assumptions = case.assumptions.clone();
+        if !case.span.dampers.is_empty() {
+            assumptions.push("dampers: the case's dampers are ignored by the optimiser (they only name default candidates)".into());
+        }
+        let (base, settings_notes) = aeolian_settings(case)?;
+        assumptions.extend(settings_notes);
+        let (spec, scenarios) = resolve_optimisation(&input, &base, &mut assumptions)?;
+        let mut mesh = mesh_spec(&case.mesh);
+        let top = scenarios
+            .iter()
+            .map(|s| s.settings.band_hz()[1])
+            .fold(0.0, f64::max);
+        mesh.top_frequency_hz = mesh.top_frequency_hz.max(top);
+        let per_end = input.per_end();
+        let mut span = input.case.span;
+        span.dampers.clear();
+        Ok(PreparedOptimisation {
+            span,
+            spec,
+            scenarios,
+            mesh,
+            limit: input.case.limit,
+            per_end,
+            assumptions,
+        })
+    }
+
+    fn damper_counts(&self) -> DamperCounts {
+        DamperCounts {
+            per_end: self.per_end,
+            search_max_per_end: Some(self.spec.max_per_end),
+        }
+    }
+}
+
+impl PreparedOptimisation {
+    /// Run the optimiser, reporting progress and stopping when `cancel` is set.
+    pub fn run(
+        self,
+        on_progress: &(dyn Fn(Progress) + Sync),
+        cancel: &CancelToken,
+    ) -> Result<OptimiseOutput, OperationError> {
+        let mut assumptions = self.assumptions;
+        let problem = Problem {
+            span: self.span,
+            verify: self.spec.verify,
+            spec: self.spec,
+            scenarios: self.scenarios,
+            mesh: self.mesh,
+            assumptions: &mut assumptions,
+        };
+        let result =
+            crate::optimise::optimise(problem, cancel, on_progress).map_err(|e| match e {
+                EvalError::Cancelled => OperationError::Cancelled,
+                EvalError::Fem(f) => OperationError::from_fem(f, "search"),
+            })?;
+        Ok(OptimiseOutput {
+            result,
+            limit: self.limit,
+            assumptions,
+        })
+    }
+}
+
+/// Damper placement optimisation: prepare, then run.
+pub fn optimise(
+    request_json: &str,
+    on_progress: &(dyn Fn(Progress) + Sync),
+    cancel: &CancelToken,
+) -> Result<OptimiseOutput, OperationError> {
+    PreparedOptimisation::from_json(request_json)?.run(on_progress, cancel)
 }
 
 /// Bar chart of the worst ratio of each design (by count, then the rules of

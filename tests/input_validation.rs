@@ -413,7 +413,7 @@ fn type_error_names_the_path() {
         )]
     );
     let err = parse_case(&v.to_string()).unwrap_err();
-    assert_eq!(err.http_status(), 422);
+    assert!(matches!(err, InputError::Invalid(_)), "{err:?}");
     assert_eq!(
         err.to_string(),
         "invalid request: span.length_m: invalid type: string \"x\", expected f64"
@@ -454,7 +454,6 @@ fn malformed_json_is_not_invalid() {
     ] {
         let err = parse_case(text).unwrap_err();
         assert!(matches!(err, InputError::Malformed(_)), "{text}: {err:?}");
-        assert_eq!(err.http_status(), 400);
     }
 }
 

@@ -107,6 +107,41 @@ fn dampers_per_end_are_limited() {
     assert_eq!(p["errors"][0]["path"], "search.max_per_end", "{p}");
 }
 
+/// Issue 8: the service's damper limit defaulted to 6 while the optimiser
+/// allows at most 4 per end; it now defaults to the optimiser's own limit.
+#[test]
+fn the_damper_limit_defaults_to_the_optimisers() {
+    let dir = TempDir::new();
+    let server = Server::start(&dir, &[]);
+    let damper = |d: f64| json!({"damper": "thesis-4r", "end": "B", "distance_m": d});
+    let mut case = json!({
+        "conductor": "acsr-240-40",
+        "span": {"length_m": 50, "tension": {"rts_percent": 20}},
+        "modes": {"count": 3},
+        "dampers": [damper(1.0), damper(2.0), damper(3.0), damper(4.0)]
+    });
+    assert_eq!(server.post("/v1/modes", &case.to_string()).status, 200);
+    case["dampers"].as_array_mut().unwrap().push(damper(5.0));
+    let p = assert_problem(&server.post("/v1/modes", &case.to_string()), 422);
+    assert_eq!(p["errors"][0]["path"], "dampers", "{p}");
+    assert!(
+        p["errors"][0]["reason"]
+            .as_str()
+            .unwrap()
+            .contains("at most 4"),
+        "{p}"
+    );
+    let mut search: Value = serde_json::from_str(&small_optimisation()).unwrap();
+    search["search"]["max_per_end"] = json!(5);
+    let p = assert_problem(&server.post("/v1/optimisations", &search.to_string()), 422);
+    assert_eq!(p["errors"][0]["path"], "search.max_per_end", "{p}");
+    assert_eq!(
+        p["errors"].as_array().unwrap().len(),
+        1,
+        "reported once: {p}"
+    );
+}
+
 #[test]
 fn a_mesh_past_the_dof_limit_is_422() {
     let dir = TempDir::new();

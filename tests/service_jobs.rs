@@ -88,6 +88,37 @@ fn an_invalid_optimisation_is_422_not_a_failed_job() {
     assert_eq!(list["jobs"].as_array().unwrap().len(), 0, "{list}");
 }
 
+/// Issue 8: a conductor without a diameter, tensioned in newtons, was
+/// accepted (202) and the job then failed on `conductor.diameter_m`, while
+/// `POST /v1/response` refused the same case with 422. Submission now runs
+/// the optimisation's own preparation, so it is refused at once, with the
+/// same errors the response route gives, and no job is stored.
+#[test]
+fn a_barbieri_cable_in_newtons_is_422_at_submission_not_a_failed_job() {
+    let dir = TempDir::new();
+    let server = Server::start(&dir, &[]);
+    let case = json!({
+        "conductor": "barbieri-test-cable",
+        "span": {"length_m": 30, "tension": {"newtons": 10000}},
+        "wind": {"speed_m_s": [1, 7]},
+        "limit": {"strain_pp_ue": 150},
+        "search": {"max_per_end": 1, "seed": 1}
+    })
+    .to_string();
+    let p = assert_problem(&submit(&server, &case, &[]), 422);
+    let paths: Vec<&str> = p["errors"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["path"].as_str().unwrap())
+        .collect();
+    assert!(paths.contains(&"conductor.diameter_m"), "{p}");
+    let response = assert_problem(&server.post("/v1/response", &case), 422);
+    assert_eq!(p["errors"], response["errors"], "one validation path");
+    let list = server.get("/v1/optimisations").json();
+    assert_eq!(list["jobs"].as_array().unwrap().len(), 0, "{list}");
+}
+
 #[test]
 fn the_same_idempotency_key_gives_the_same_job() {
     let dir = TempDir::new();

@@ -1,9 +1,9 @@
 //! Errors of the input layer, and JSON parsing that names the field at fault.
 //!
-//! Two kinds of failure must stay apart because the service answers them
-//! differently: text that is not JSON at all (HTTP 400) and JSON that cannot
-//! describe a real span (HTTP 422, every problem listed with its field path,
-//! e.g. `dampers[1].distance_m`).
+//! Two kinds of failure must stay apart because the interfaces answer them
+//! differently: text that is not JSON at all, and JSON that cannot describe
+//! a real span (every problem listed with its field path, e.g.
+//! `dampers[1].distance_m`).
 
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
@@ -39,23 +39,15 @@ impl fmt::Display for FieldError {
 /// Why a request was refused.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum InputError {
-    /// Not JSON at all (HTTP 400).
+    /// Not JSON at all.
     #[error("malformed JSON: {0}")]
     Malformed(String),
-    /// JSON, but not a valid request (HTTP 422); never empty.
+    /// JSON, but not a valid request; never empty.
     #[error("invalid request: {}", join_errors(.0))]
     Invalid(Vec<FieldError>),
 }
 
 impl InputError {
-    /// The HTTP status the service answers with.
-    pub fn http_status(&self) -> u16 {
-        match self {
-            InputError::Malformed(_) => 400,
-            InputError::Invalid(_) => 422,
-        }
-    }
-
     /// The field errors (empty for [`InputError::Malformed`]).
     pub fn field_errors(&self) -> &[FieldError] {
         match self {

@@ -38,8 +38,9 @@ pub struct ServeArgs {
     /// Time limit of one optimisation job in seconds (the job fails past it).
     #[arg(long, default_value_t = 600.0)]
     pub job_timeout_s: f64,
-    /// Most dampers on one span end, in a case or an optimiser search (422 above).
-    #[arg(long, default_value_t = 6)]
+    /// Most dampers on one span end, in a case or an optimiser search (422 above);
+    /// by default the optimiser's own limit.
+    #[arg(long, default_value_t = crate::operations::MAX_DAMPERS_PER_END)]
     pub max_dampers_per_end: usize,
     /// On SIGTERM/ctrl-c, seconds to let running jobs finish; jobs still running
     /// then stay `running` in the database and are queued again at the next start.

@@ -1,18 +1,22 @@
 //! The optimisation job routes: submit, poll, cancel, list.
 //!
-//! A submission is checked as a case first (a bad one is a 422 now, not a
-//! failed job later), then takes a queue slot (429 if none), then is
-//! committed, and only then answered 202 with `Location`. `Idempotency-Key`
-//! makes a retried submission safe: the same key with the same body (equal
-//! as JSON) answers with the job already made; the same key with another
-//! body is a 422, as the IETF idempotency-key draft recommends.
+//! A submission is prepared as the optimiser will run it, up to the search
+//! (a bad one is a 422 now, not a failed job later), then takes a queue
+//! slot (429 if none), then is committed, and only then answered 202 with
+//! `Location`. `Idempotency-Key` makes a retried submission safe: the same
+//! key with the same body (equal as JSON) answers with the job already
+//! made; the same key with another body is a 422, as the IETF
+//! idempotency-key draft recommends.
 
+use super::limits::admit;
 use super::problem::Problem;
 use super::routes::{AppState, Body};
-use super::store::{rfc3339_utc, Cancelled, Inserted, JobRecord, JobStatus, ListQuery, NewJob};
+use super::store::{
+    rfc3339_utc, Cancelled, Inserted, JobError, JobRecord, JobStatus, ListQuery, NewJob,
+};
 use super::worker::store_call;
-use crate::input::{self, FieldError};
-use crate::operations::OperationError;
+use crate::input::FieldError;
+use crate::operations::PreparedOptimisation;
 use crate::optimise::control::Progress;
 use axum::extract::{Path, Query, State};
 use axum::http::{header, HeaderMap, HeaderName, HeaderValue, StatusCode};
@@ -39,7 +43,7 @@ pub struct JobView {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub result: Option<serde_json::Value>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub error: Option<serde_json::Value>,
+    pub error: Option<JobError>,
     pub href: String,
 }
 
@@ -121,16 +125,6 @@ fn replay(existing: JobRecord, body: &str) -> Result<Response, Problem> {
     }
 }
 
-/// The case and its search space, checked as the optimiser will read them
-/// (cheap: no model is built).
-fn validate(body: &str) -> Result<(), Problem> {
-    let invalid = |e| Problem::from(OperationError::Input(e));
-    let raw = input::parse_case(body).map_err(invalid)?;
-    let case = input::resolve_case(&raw).map_err(invalid)?;
-    input::resolve_search(&raw, &case, &mut Vec::new()).map_err(invalid)?;
-    Ok(())
-}
-
 /// `POST /v1/optimisations`
 pub async fn submit(
     State(state): State<AppState>,
@@ -145,8 +139,9 @@ pub async fn submit(
             return replay(existing, &body);
         }
     }
-    super::limits::check_dampers_per_end(&body, state.limits.max_dampers_per_end)?;
-    validate(&body)?;
+    // The optimisation's own preparation, up to the search: a job that would
+    // fail it is refused now, never accepted and failed later.
+    admit::<PreparedOptimisation>(&body, &state.limits)?;
     let Some(slot) = state.jobs.reserve() else {
         return Err(Problem::too_many(
             format!(

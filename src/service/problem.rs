@@ -3,7 +3,7 @@
 //! them all with one parser. A 422 lists every bad field with its path
 //! (`errors: [{path, reason}]`), exactly as the input layer found them.
 
-use crate::input::FieldError;
+use crate::input::{FieldError, InputError};
 use crate::operations::OperationError;
 use axum::http::{header, HeaderValue, StatusCode};
 use axum::response::{IntoResponse, Response};
@@ -85,20 +85,25 @@ impl Problem {
     }
 }
 
+/// The HTTP status of each kind of failed operation: the one place the
+/// operations' error kinds become statuses (answers and stored job errors).
+pub fn operation_status(e: &OperationError) -> StatusCode {
+    match e {
+        OperationError::Input(InputError::Malformed(_)) => StatusCode::BAD_REQUEST,
+        OperationError::Input(InputError::Invalid(_)) => StatusCode::UNPROCESSABLE_ENTITY,
+        OperationError::Compute(_) => StatusCode::INTERNAL_SERVER_ERROR,
+        OperationError::Cancelled => StatusCode::CONFLICT,
+    }
+}
+
 impl From<OperationError> for Problem {
     fn from(e: OperationError) -> Self {
-        match &e {
-            OperationError::Input(input) if !input.field_errors().is_empty() => {
-                Problem::invalid(input.field_errors().to_vec())
+        match e {
+            OperationError::Input(InputError::Invalid(errors)) if !errors.is_empty() => {
+                Problem::invalid(errors)
             }
-            OperationError::Input(input) if input.http_status() == 400 => {
-                Problem::bad_request(input.to_string())
-            }
-            _ => {
-                let status = StatusCode::from_u16(e.http_status())
-                    .unwrap_or(StatusCode::INTERNAL_SERVER_ERROR);
-                Problem::new(status, "computation-failed", e.to_string())
-            }
+            OperationError::Input(InputError::Malformed(_)) => Problem::bad_request(e.to_string()),
+            _ => Problem::new(operation_status(&e), "computation-failed", e.to_string()),
         }
     }
 }

@@ -1,4 +1,4 @@
-//! The router: every route of PRODUCT.md "Interfaces", the shared state, and
+//! The router: every route of the service, the shared state, and
 //! the synchronous handlers (modes, response, impedance, catalogue, health,
 //! metrics, the contract). Job routes live in [`super::jobs`].
 //!
@@ -8,13 +8,15 @@
 use super::compute::Compute;
 use super::config::Limits;
 use super::jobs;
-use super::limits::check_dampers_per_end;
+use super::limits::admit;
 use super::metrics::{self, Metrics, Snapshot};
 use super::problem::Problem;
 use super::worker::{store_call, Jobs};
 use super::{auth, openapi};
 use crate::input::Catalogue;
-use crate::operations;
+use crate::operations::{
+    self, PreparedImpedance, PreparedModes, PreparedResponse, ResponseOutputs,
+};
 use axum::extract::{DefaultBodyLimit, FromRequest, Query, Request, State};
 use axum::http::{header, HeaderMap, HeaderValue, Method, StatusCode, Uri};
 use axum::middleware::from_fn_with_state;
@@ -123,10 +125,12 @@ impl FromRequest<AppState> for Body {
 }
 
 async fn modes(State(state): State<AppState>, Body(body): Body) -> Result<Response, Problem> {
-    check_dampers_per_end(&body, state.limits.max_dampers_per_end)?;
+    let limits = state.limits.clone();
     let answer = state
         .compute
-        .run(move || operations::modes(&body))
+        .run(move || -> Result<_, Problem> {
+            Ok(admit::<PreparedModes>(&body, &limits)?.compute()?)
+        })
         .await??;
     Ok(Json(answer).into_response())
 }
@@ -161,19 +165,20 @@ async fn response(
     Body(body): Body,
 ) -> Result<Response, Problem> {
     let svg = wants_svg(&headers, &uri)?;
-    check_dampers_per_end(&body, state.limits.max_dampers_per_end)?;
-    if svg {
-        let picture = state
-            .compute
-            .run(move || operations::response_svg(&body))
-            .await??;
-        Ok(svg_response(picture))
-    } else {
-        let answer = state
-            .compute
-            .run(move || operations::response(&body))
-            .await??;
-        Ok(Json(answer).into_response())
+    let limits = state.limits.clone();
+    let wanted = ResponseOutputs {
+        strain_svg: svg,
+        envelope_svg: false,
+    };
+    let run = state
+        .compute
+        .run(move || -> Result<_, Problem> {
+            Ok(admit::<PreparedResponse>(&body, &limits)?.compute(wanted)?)
+        })
+        .await??;
+    match run.strain_svg() {
+        Some(picture) => Ok(svg_response(picture)),
+        None => Ok(Json(run.into_answer()).into_response()),
     }
 }
 
@@ -198,7 +203,7 @@ async fn impedance(
     let svg = wants_svg(&headers, &uri)?;
     let answer = state
         .compute
-        .run(move || operations::impedance(&body))
+        .run(move || PreparedImpedance::from_json(&body)?.compute())
         .await??;
     if svg {
         let picture = operations::impedance_svg(&answer);

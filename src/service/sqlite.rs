@@ -9,8 +9,8 @@
 //! later release can migrate it.
 
 use super::store::{
-    Cancelled, Inserted, JobRecord, JobStatus, JobStore, ListQuery, NewJob, Outcome, Page,
-    StoreError,
+    Cancelled, Inserted, JobError, JobRecord, JobStatus, JobStore, ListQuery, NewJob, Outcome,
+    Page, StoreError,
 };
 use crate::optimise::control::Progress;
 use rusqlite::{params, Connection, OptionalExtension, Row};
@@ -196,7 +196,11 @@ impl JobStore for SqliteStore {
     ) -> Result<bool, StoreError> {
         let (status, result, error) = match outcome {
             Outcome::Succeeded(v) => ("succeeded", Some(v.to_string()), None),
-            Outcome::Failed(v) => ("failed", None, Some(v.to_string())),
+            Outcome::Failed(e) => (
+                "failed",
+                None,
+                Some(serde_json::to_string(e).map_err(backend)?),
+            ),
         };
         let progress = progress
             .map(serde_json::to_string)
@@ -276,12 +280,10 @@ impl JobStore for SqliteStore {
     }
 
     fn recover(&self, max_attempts: u32, now_ms: i64) -> Result<(usize, usize), StoreError> {
-        let error = serde_json::json!({
-            "message": format!(
-                "the job was interrupted {max_attempts} times (the server stopped while it ran); not retried again"
-            )
-        })
-        .to_string();
+        let error = serde_json::to_string(&JobError::message(format!(
+            "the job was interrupted {max_attempts} times (the server stopped while it ran); not retried again"
+        )))
+        .map_err(backend)?;
         self.with(|conn| {
             let tx = conn.transaction()?;
             let failed = tx.execute(

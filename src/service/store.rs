@@ -8,6 +8,7 @@
 //! the embedded default; a PostgreSQL store (`FOR UPDATE SKIP LOCKED`,
 //! leases) would implement the same trait to share jobs between replicas.
 
+use crate::input::FieldError;
 use crate::optimise::control::Progress;
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -76,8 +77,33 @@ pub struct JobRecord {
     pub attempts: u32,
     pub progress: Option<Progress>,
     pub result: Option<serde_json::Value>,
-    /// Why it failed: `{"message", "errors"?}`.
-    pub error: Option<serde_json::Value>,
+    /// Why it failed.
+    pub error: Option<JobError>,
+}
+
+/// Why a job failed, as stored and shown: `{"message", "status"?, "errors"?}`.
+/// The fields are in the order the JSON has always shown them (alphabetical).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct JobError {
+    /// The field errors of a request the operation refused.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub errors: Vec<FieldError>,
+    pub message: String,
+    /// The HTTP status the same failure gets as a synchronous answer, when
+    /// the operation itself failed (not the machinery around it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub status: Option<u16>,
+}
+
+impl JobError {
+    /// A failure of the job machinery (a panic, the time limit, a restart).
+    pub fn message(message: impl Into<String>) -> Self {
+        JobError {
+            errors: Vec::new(),
+            message: message.into(),
+            status: None,
+        }
+    }
 }
 
 /// A job to insert, queued.
@@ -101,7 +127,7 @@ pub enum Inserted {
 #[derive(Debug, Clone)]
 pub enum Outcome {
     Succeeded(serde_json::Value),
-    Failed(serde_json::Value),
+    Failed(JobError),
 }
 
 /// What [`JobStore::cancel`] did.

@@ -19,8 +19,9 @@
 //! queue again (a job is recomputed from its stored request: the optimiser
 //! is deterministic for a given seed, so the result is the same).
 
-use super::store::{now_ms, JobStore, Outcome, StoreError};
-use crate::operations;
+use super::problem::operation_status;
+use super::store::{now_ms, JobError, JobRecord, JobStore, Outcome, StoreError};
+use crate::operations::{OperationError, Prepare, PreparedOptimisation};
 use crate::optimise::control::{CancelToken, Progress};
 use std::collections::HashMap;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -45,28 +46,24 @@ where
         .map_err(|e| StoreError::Backend(format!("store call aborted: {e}")))?
 }
 
-/// What a job computes: [`operations::optimise`] in the server, a stand-in
-/// in the worker's own tests.
+/// What a job computes: the optimiser in the server, a stand-in in the
+/// worker's own tests. Its answer is stored as JSON.
 pub type Runner = Arc<
-    dyn Fn(
-            &str,
-            &(dyn Fn(Progress) + Sync),
-            &CancelToken,
-        ) -> Result<serde_json::Value, operations::OperationError>
+    dyn Fn(&str, &(dyn Fn(Progress) + Sync), &CancelToken) -> Result<serde_json::Value, JobError>
         + Send
         + Sync,
 >;
 
-/// The optimiser, as jobs run it; its answer is stored as JSON.
+/// The optimiser, as jobs run it: the operation prepared from the stored
+/// request (as the submission was), then run.
 pub fn optimiser() -> Runner {
     Arc::new(
         |request: &str, progress: &(dyn Fn(Progress) + Sync), cancel: &CancelToken| {
-            let answer = operations::optimise(request, progress, cancel)?;
-            serde_json::to_value(&answer).map_err(|e| {
-                operations::OperationError::Compute(crate::fem::FemError::Invalid(format!(
-                    "the optimiser's answer is not JSON: {e}"
-                )))
-            })
+            let answer = PreparedOptimisation::from_json(request)
+                .and_then(|p| p.run(progress, cancel))
+                .map_err(|e| operation_error(&e))?;
+            serde_json::to_value(&answer)
+                .map_err(|e| JobError::message(format!("the optimiser's answer is not JSON: {e}")))
         },
     )
 }
@@ -191,72 +188,17 @@ impl Jobs {
     }
 
     async fn run(self: Arc<Self>, id: String, permit: OwnedSemaphorePermit) {
-        let claim_id = id.clone();
-        let job = match store_call(&self.store, move |s| s.claim(&claim_id, now_ms())).await {
-            Ok(Some(job)) => job,
-            Ok(None) => return, // cancelled while queued
-            Err(e) => {
-                tracing::error!(job = %id, error = %e, "claiming a job; it stays queued for the next start");
-                return;
-            }
+        let Some(job) = self.claim(&id).await else {
+            return;
         };
         tracing::info!(job = %id, attempt = job.attempts, "job started");
         let token = CancelToken::new();
         self.lock_running().insert(id.clone(), token.clone());
-
         let sink = Arc::new(ProgressSink::new(self.store.clone(), id.clone()));
-        let (tx, rx) = oneshot::channel();
-        let (request, run_token, run_sink) = (job.request, token.clone(), sink.clone());
-        let runner = self.runner.clone();
-        tokio::task::spawn_blocking(move || {
-            let outcome = catch_unwind(AssertUnwindSafe(|| {
-                runner(&request, &|p| run_sink.offer(p), &run_token)
-            }));
-            let _ = tx.send(outcome);
-        });
-
         let started = Instant::now();
-        let mut rx = rx;
-        let mut timed_out = false;
-        let outcome = match tokio::time::timeout(self.job_timeout, &mut rx).await {
-            Ok(Ok(Ok(Ok(result)))) => Outcome::Succeeded(result),
-            Ok(Ok(Ok(Err(e)))) => Outcome::Failed(operation_error(&e)),
-            Ok(Ok(Err(_panic))) => Outcome::Failed(serde_json::json!({
-                "message": "the optimiser failed unexpectedly (a defect: please report the request)"
-            })),
-            Ok(Err(_lost)) => Outcome::Failed(serde_json::json!({"message": "the job was lost"})),
-            Err(_elapsed) => {
-                token.cancel();
-                timed_out = true;
-                Outcome::Failed(serde_json::json!({
-                    "message": format!(
-                        "the job ran past its time limit of {} s and was stopped",
-                        self.job_timeout.as_secs_f64()
-                    )
-                }))
-            }
-        };
-        // A finished job shows complete progress whatever the last report was.
-        let progress = match &outcome {
-            Outcome::Succeeded(_) => sink.latest().map(|p| Progress { fraction: 1.0, ..p }),
-            Outcome::Failed(_) => sink.latest(),
-        };
-        let (fin_id, fin_outcome) = (id.clone(), outcome.clone());
-        let written = store_call(&self.store, move |s| {
-            s.finish(&fin_id, &fin_outcome, progress.as_ref(), now_ms())
-        })
-        .await;
-        let status = match &outcome {
-            Outcome::Succeeded(_) => "succeeded",
-            Outcome::Failed(_) => "failed",
-        };
-        match written {
-            Ok(true) => {
-                tracing::info!(job = %id, status, elapsed_s = started.elapsed().as_secs_f64(), "job finished")
-            }
-            Ok(false) => tracing::info!(job = %id, "job was cancelled; its outcome is discarded"),
-            Err(e) => tracing::error!(job = %id, error = %e, "storing the outcome"),
-        }
+        let mut rx = self.start(job.request, &token, &sink);
+        let (outcome, timed_out) = self.outcome(&mut rx, &token).await;
+        self.record(&id, outcome, &sink, started).await;
         // A job stopped by its time limit holds its worker until the optimiser
         // notices the token: the pool never runs more than `workers` at once.
         if timed_out {
@@ -265,17 +207,100 @@ impl Jobs {
         self.lock_running().remove(&id);
         drop(permit);
     }
-}
 
-/// A failed operation as stored in the job's `error`.
-fn operation_error(e: &operations::OperationError) -> serde_json::Value {
-    let mut v = serde_json::json!({ "message": e.to_string(), "status": e.http_status() });
-    if let operations::OperationError::Input(input) = e {
-        if !input.field_errors().is_empty() {
-            v["errors"] = serde_json::to_value(input.field_errors()).unwrap_or_default();
+    /// Claim a queued job (queued → running); None if it was cancelled while
+    /// queued, or the store failed (it stays queued for the next start).
+    async fn claim(&self, id: &str) -> Option<JobRecord> {
+        let claim_id = id.to_string();
+        match store_call(&self.store, move |s| s.claim(&claim_id, now_ms())).await {
+            Ok(job) => job,
+            Err(e) => {
+                tracing::error!(job = %id, error = %e, "claiming a job; it stays queued for the next start");
+                None
+            }
         }
     }
-    v
+
+    /// Run the job on a blocking thread; a panic is caught and sent as the outcome.
+    fn start(&self, request: String, token: &CancelToken, sink: &Arc<ProgressSink>) -> RunReceiver {
+        let (tx, rx) = oneshot::channel();
+        let (runner, token, sink) = (self.runner.clone(), token.clone(), sink.clone());
+        tokio::task::spawn_blocking(move || {
+            let outcome = catch_unwind(AssertUnwindSafe(|| {
+                runner(&request, &|p| sink.offer(p), &token)
+            }));
+            let _ = tx.send(outcome);
+        });
+        rx
+    }
+
+    /// Wait for the run, at most the job time limit (then cancel it); true
+    /// with the outcome if the limit stopped it.
+    async fn outcome(&self, rx: &mut RunReceiver, token: &CancelToken) -> (Outcome, bool) {
+        match tokio::time::timeout(self.job_timeout, rx).await {
+            Ok(Ok(Ok(Ok(result)))) => (Outcome::Succeeded(result), false),
+            Ok(Ok(Ok(Err(e)))) => (Outcome::Failed(e), false),
+            Ok(Ok(Err(_panic))) => (
+                Outcome::Failed(JobError::message(
+                    "the optimiser failed unexpectedly (a defect: please report the request)",
+                )),
+                false,
+            ),
+            Ok(Err(_lost)) => (
+                Outcome::Failed(JobError::message("the job was lost")),
+                false,
+            ),
+            Err(_elapsed) => {
+                token.cancel();
+                let message = format!(
+                    "the job ran past its time limit of {} s and was stopped",
+                    self.job_timeout.as_secs_f64()
+                );
+                (Outcome::Failed(JobError::message(message)), true)
+            }
+        }
+    }
+
+    /// Store how the job ended, unless it was cancelled meanwhile.
+    async fn record(&self, id: &str, outcome: Outcome, sink: &ProgressSink, started: Instant) {
+        // A finished job shows complete progress whatever the last report was.
+        let progress = match &outcome {
+            Outcome::Succeeded(_) => sink.latest().map(|p| Progress { fraction: 1.0, ..p }),
+            Outcome::Failed(_) => sink.latest(),
+        };
+        let status = match &outcome {
+            Outcome::Succeeded(_) => "succeeded",
+            Outcome::Failed(_) => "failed",
+        };
+        let fin_id = id.to_string();
+        let written = store_call(&self.store, move |s| {
+            s.finish(&fin_id, &outcome, progress.as_ref(), now_ms())
+        })
+        .await;
+        match written {
+            Ok(true) => {
+                tracing::info!(job = %id, status, elapsed_s = started.elapsed().as_secs_f64(), "job finished")
+            }
+            Ok(false) => tracing::info!(job = %id, "job was cancelled; its outcome is discarded"),
+            Err(e) => tracing::error!(job = %id, error = %e, "storing the outcome"),
+        }
+    }
+}
+
+/// The outcome of one run, panics caught.
+type RunReceiver = oneshot::Receiver<std::thread::Result<Result<serde_json::Value, JobError>>>;
+
+/// A failed operation as stored in the job's `error`, with the status the
+/// same failure gets as a synchronous answer.
+fn operation_error(e: &OperationError) -> JobError {
+    JobError {
+        errors: match e {
+            OperationError::Input(input) => input.field_errors().to_vec(),
+            _ => Vec::new(),
+        },
+        message: e.to_string(),
+        status: Some(operation_status(e).as_u16()),
+    }
 }
 
 /// Receives progress from the optimiser (from any of its threads) and writes
@@ -411,10 +436,7 @@ mod tests {
         assert!(submit(&jobs, "ok", serde_json::json!({"x": 1})));
         let p = wait_for(&jobs, "p", finished).await;
         assert_eq!(p.status, JobStatus::Failed);
-        assert!(p.error.unwrap()["message"]
-            .as_str()
-            .unwrap()
-            .contains("unexpectedly"));
+        assert!(p.error.unwrap().message.contains("unexpectedly"));
         let ok = wait_for(&jobs, "ok", finished).await;
         assert_eq!(ok.status, JobStatus::Succeeded);
         assert_eq!(ok.attempts, 1);
@@ -473,7 +495,7 @@ mod tests {
         assert!(submit(&jobs, "next", serde_json::json!({})));
         let slow = wait_for(&jobs, "slow", finished).await;
         assert_eq!(slow.status, JobStatus::Failed);
-        let message = slow.error.unwrap()["message"].as_str().unwrap().to_string();
+        let message = slow.error.unwrap().message;
         assert!(message.contains("time limit of 0.1 s"), "{message}");
         assert_eq!(
             wait_for(&jobs, "next", finished).await.status,
