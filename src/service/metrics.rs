@@ -67,6 +67,13 @@ impl Metrics {
     /// The exposition text.
     pub fn render(&self, snapshot: &Snapshot) -> String {
         let mut out = String::new();
+        self.render_requests(&mut out);
+        self.render_latency(&mut out);
+        render_jobs(&mut out, snapshot);
+        out
+    }
+
+    fn render_requests(&self, out: &mut String) {
         out.push_str("# HELP stockbridge_http_requests_total HTTP requests answered, by route template and status.\n");
         out.push_str("# TYPE stockbridge_http_requests_total counter\n");
         if let Ok(requests) = self.requests.lock() {
@@ -77,75 +84,85 @@ impl Metrics {
                 );
             }
         }
+    }
+
+    fn render_latency(&self, out: &mut String) {
         out.push_str(
             "# HELP stockbridge_http_request_duration_seconds Time to answer, by route template.\n",
         );
         out.push_str("# TYPE stockbridge_http_request_duration_seconds histogram\n");
         if let Ok(latency) = self.latency.lock() {
             for ((method, route), l) in latency.iter() {
-                let labels = format!("method=\"{method}\",route=\"{route}\"");
-                for (bound, n) in BUCKETS_S.iter().zip(l.buckets) {
-                    let _ = writeln!(
-                        out,
-                        "stockbridge_http_request_duration_seconds_bucket{{{labels},le=\"{bound}\"}} {n}"
-                    );
-                }
-                let _ = writeln!(
-                    out,
-                    "stockbridge_http_request_duration_seconds_bucket{{{labels},le=\"+Inf\"}} {}",
-                    l.count
-                );
-                let _ = writeln!(
-                    out,
-                    "stockbridge_http_request_duration_seconds_sum{{{labels}}} {}",
-                    l.sum_s
-                );
-                let _ = writeln!(
-                    out,
-                    "stockbridge_http_request_duration_seconds_count{{{labels}}} {}",
-                    l.count
-                );
+                render_histogram(out, &format!("method=\"{method}\",route=\"{route}\""), l);
             }
         }
-        out.push_str("# HELP stockbridge_jobs Optimisation jobs in the store, by status.\n");
-        out.push_str("# TYPE stockbridge_jobs gauge\n");
-        for (status, n) in &snapshot.jobs {
-            let _ = writeln!(out, "stockbridge_jobs{{status=\"{status}\"}} {n}");
-        }
-        let gauges = [
-            (
-                "stockbridge_job_queue_depth",
-                "Jobs waiting for a worker.",
-                snapshot.queue_depth,
-            ),
-            (
-                "stockbridge_job_queue_capacity",
-                "Jobs the queue holds before 429.",
-                snapshot.queue_capacity,
-            ),
-            (
-                "stockbridge_job_workers_busy",
-                "Workers running a job.",
-                snapshot.busy_workers,
-            ),
-            (
-                "stockbridge_job_workers",
-                "Size of the worker pool.",
-                snapshot.workers,
-            ),
-            (
-                "stockbridge_computations_in_flight",
-                "Synchronous computations admitted and not yet returned.",
-                snapshot.computations_in_flight,
-            ),
-        ];
-        for (name, help, value) in gauges {
-            let _ = writeln!(
-                out,
-                "# HELP {name} {help}\n# TYPE {name} gauge\n{name} {value}"
-            );
-        }
-        out
+    }
+}
+
+/// One route's latency histogram: cumulative buckets, +Inf, sum and count.
+fn render_histogram(out: &mut String, labels: &str, l: &Latency) {
+    for (bound, n) in BUCKETS_S.iter().zip(l.buckets) {
+        let _ = writeln!(
+            out,
+            "stockbridge_http_request_duration_seconds_bucket{{{labels},le=\"{bound}\"}} {n}"
+        );
+    }
+    let _ = writeln!(
+        out,
+        "stockbridge_http_request_duration_seconds_bucket{{{labels},le=\"+Inf\"}} {}",
+        l.count
+    );
+    let _ = writeln!(
+        out,
+        "stockbridge_http_request_duration_seconds_sum{{{labels}}} {}",
+        l.sum_s
+    );
+    let _ = writeln!(
+        out,
+        "stockbridge_http_request_duration_seconds_count{{{labels}}} {}",
+        l.count
+    );
+}
+
+/// The job gauges of the scrape-time snapshot.
+fn render_jobs(out: &mut String, snapshot: &Snapshot) {
+    out.push_str("# HELP stockbridge_jobs Optimisation jobs in the store, by status.\n");
+    out.push_str("# TYPE stockbridge_jobs gauge\n");
+    for (status, n) in &snapshot.jobs {
+        let _ = writeln!(out, "stockbridge_jobs{{status=\"{status}\"}} {n}");
+    }
+    let gauges = [
+        (
+            "stockbridge_job_queue_depth",
+            "Jobs waiting for a worker.",
+            snapshot.queue_depth,
+        ),
+        (
+            "stockbridge_job_queue_capacity",
+            "Jobs the queue holds before 429.",
+            snapshot.queue_capacity,
+        ),
+        (
+            "stockbridge_job_workers_busy",
+            "Workers running a job.",
+            snapshot.busy_workers,
+        ),
+        (
+            "stockbridge_job_workers",
+            "Size of the worker pool.",
+            snapshot.workers,
+        ),
+        (
+            "stockbridge_computations_in_flight",
+            "Synchronous computations admitted and not yet returned.",
+            snapshot.computations_in_flight,
+        ),
+    ];
+    for (name, help, value) in gauges {
+        let _ = writeln!(
+            out,
+            "# HELP {name} {help}\n# TYPE {name} gauge\n{name} {value}"
+        );
     }
 }
 

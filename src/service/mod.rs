@@ -72,6 +72,28 @@ fn init_tracing() {
 /// Run the server with `config` until a shutdown signal.
 pub async fn serve(config: Config) -> Result<(), String> {
     openapi::openapi_json()?;
+    let (store, queued) = open_store(&config).await?;
+    let (jobs, queue) = Jobs::new(
+        store,
+        config.queue,
+        config.workers,
+        config.limits.job_timeout,
+        worker::optimiser(),
+    );
+    let (stop_tx, stop_rx) = tokio::sync::watch::channel(false);
+    let dispatcher = tokio::spawn(jobs.clone().dispatch(queue, stop_rx));
+    jobs.enqueue_recovered(queued);
+    let state = app_state(&config, jobs.clone())?;
+    listen(&config, state).await?;
+    let _ = stop_tx.send(true);
+    let _ = dispatcher.await;
+    drain_jobs(&jobs, config.shutdown_grace).await;
+    Ok(())
+}
+
+/// Open the job store and recover what a stopped process left running;
+/// gives the store and the ids to queue, oldest first.
+async fn open_store(config: &Config) -> Result<(Arc<dyn JobStore>, Vec<String>), String> {
     let db = config.db.clone();
     let store: Arc<dyn JobStore> = Arc::new(
         tokio::task::spawn_blocking(move || sqlite::SqliteStore::open(&db))
@@ -93,33 +115,29 @@ pub async fn serve(config: Config) -> Result<(), String> {
             "recovered jobs a stopped process left running"
         );
     }
+    Ok((store, queued))
+}
 
-    let (jobs, queue) = Jobs::new(
-        store,
-        config.queue,
-        config.workers,
-        config.limits.job_timeout,
-        worker::optimiser(),
-    );
-    let (stop_tx, stop_rx) = tokio::sync::watch::channel(false);
-    let dispatcher = tokio::spawn(jobs.clone().dispatch(queue, stop_rx));
-    jobs.enqueue_recovered(queued);
-
+/// What every handler can reach: the compute pool, the jobs, the limits.
+fn app_state(config: &Config, jobs: Arc<Jobs>) -> Result<routes::AppState, String> {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let compute = compute::Compute::new(
         cores,
         config.limits.max_pending_requests,
         config.limits.request_timeout,
     )?;
-    let state = routes::AppState {
+    Ok(routes::AppState {
         compute: Arc::new(compute),
-        jobs: jobs.clone(),
+        jobs,
         metrics: Arc::new(metrics::Metrics::default()),
         limits: Arc::new(config.limits.clone()),
         token: config.token.as_deref().map(Arc::from),
         ready: Arc::new(AtomicBool::new(true)),
-    };
+    })
+}
 
+/// Bind, serve until a shutdown signal, and finish the requests in flight.
+async fn listen(config: &Config, state: routes::AppState) -> Result<(), String> {
     let listener = tokio::net::TcpListener::bind(config.addr)
         .await
         .map_err(|e| format!("binding {}: {e}", config.addr))?;
@@ -136,7 +154,6 @@ pub async fn serve(config: Config) -> Result<(), String> {
         auth = config.token.is_some(),
         "serving"
     );
-
     let ready = state.ready.clone();
     axum::serve(listener, routes::router(state))
         .with_graceful_shutdown(async move {
@@ -145,24 +162,25 @@ pub async fn serve(config: Config) -> Result<(), String> {
             tracing::info!("shutting down: no new connections, finishing requests");
         })
         .await
-        .map_err(|e| format!("serving: {e}"))?;
+        .map_err(|e| format!("serving: {e}"))
+}
 
-    let _ = stop_tx.send(true);
-    let _ = dispatcher.await;
-    if jobs.busy_workers() > 0 {
-        tracing::info!(
-            running = jobs.busy_workers(),
-            grace_s = config.shutdown_grace.as_secs_f64(),
-            "waiting for running jobs"
-        );
-        if !jobs.drain(config.shutdown_grace).await {
-            tracing::warn!(
-                running = jobs.busy_workers(),
-                "jobs still running are left `running`; the next start queues them again"
-            );
-        }
+/// Give running jobs the grace period; those still running stay `running`.
+async fn drain_jobs(jobs: &Jobs, grace: Duration) {
+    if jobs.busy_workers() == 0 {
+        return;
     }
-    Ok(())
+    tracing::info!(
+        running = jobs.busy_workers(),
+        grace_s = grace.as_secs_f64(),
+        "waiting for running jobs"
+    );
+    if !jobs.drain(grace).await {
+        tracing::warn!(
+            running = jobs.busy_workers(),
+            "jobs still running are left `running`; the next start queues them again"
+        );
+    }
 }
 
 async fn shutdown_signal() {
