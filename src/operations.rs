@@ -17,8 +17,8 @@
 //! [`impedance_cli`] prepare and compute in one call.
 //!
 //! The calls into the input and aeolian layers that resolve a case are each
-//! made in one place: [`resolve_case_text`], [`aeolian_settings`] and
-//! [`resolve_optimisation`].
+//! made in one place: `resolve_case_text`, `aeolian_settings` and
+//! `resolve_optimisation`.
 
 use crate::aeolian::fast::{band_grid, FastModel};
 use crate::aeolian::life::{fatigue_summary, FatigueSummary};
