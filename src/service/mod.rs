@@ -12,7 +12,7 @@
 //! - [`problem`]: every error as `application/problem+json`.
 //! - [`auth`], [`metrics`], [`limits`], [`openapi`]: bearer token,
 //!   Prometheus text, request limits, the served contract.
-//! - [`healthcheck`]: the client behind `stockbridge healthcheck`.
+//! - [`healthcheck`](mod@healthcheck): the client behind `stockbridge healthcheck`.
 //!
 //! Start-up order matters for "a killed process loses nothing": jobs left
 //! `running` by a dead process are queued again before the listener opens,
