@@ -21,7 +21,7 @@ use super::settings::{
 use crate::aeolian::settings::AeolianSettings;
 use crate::fem::mesh::MeshSpec;
 use crate::model::standards::REPORT_BAND_POINTS;
-use crate::model::{self, Support};
+use crate::model::{self, End, Support};
 use crate::optimise::Problem;
 
 /// Longest span accepted, far beyond any built (about 5 km).
@@ -36,6 +36,8 @@ pub struct ResolvedCase {
     pub conductor: ConductorData,
     /// For each damper of `span.dampers`, its index in the case's `dampers`.
     pub damper_case_indices: Vec<usize>,
+    /// How many of the case's dampers name end A and end B.
+    pub dampers_per_end: [usize; 2],
     pub wind: WindInput,
     pub self_damping: SelfDampingInput,
     pub limit: LimitInput,
@@ -112,6 +114,8 @@ fn resolve_case_in(case: &Case, p: &mut Resolver) -> Option<ResolvedCase> {
         },
         conductor,
         damper_case_indices,
+        dampers_per_end: [End::A, End::B]
+            .map(|end| case.dampers.iter().filter(|d| d.end == end).count()),
         wind: wind?,
         self_damping: self_damping?,
         limit: limit?,

@@ -94,6 +94,7 @@ pub struct OptimisationResult {
 }
 
 /// Everything the optimiser needs, resolved.
+#[derive(Debug, Clone)]
 pub struct Problem {
     /// The span without dampers.
     pub span: Span,
