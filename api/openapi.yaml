@@ -1,6 +1,6 @@
 # The stockbridge HTTP API. Written by hand; the server serves this very
 # document as /openapi.json and the tests keep every route of the router
-# documented here. Field names and units follow PRODUCT.md "Key output fields".
+# documented here. Field names and units follow docs/interfaces.md "Key output fields".
 openapi: 3.1.0
 info:
   title: stockbridge

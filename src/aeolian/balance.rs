@@ -1,4 +1,4 @@
-//! The energy balance at one frequency (PHYSICS.md §7 steps 4–5): wind power
+//! The energy balance at one frequency (docs/physics.md §7 steps 4–5): wind power
 //! in equals conductor self-damping plus damper dissipation. The response
 //! shape is fixed; only its scale s is unknown. Wind and self-damping act
 //! loop by loop on the scaled antinode amplitudes; the dampers dissipate

@@ -1,4 +1,4 @@
-//! One span end on its own, for the optimiser's fast path (PHYSICS.md §7): the
+//! One span end on its own, for the optimiser's fast path (docs/physics.md §7 "Fast path"): the
 //! suspension clamp at x' = 0, the dampers nearest it and a short stretch of
 //! conductor, closed at x' = X by the exact dynamic stiffness of the
 //! semi-infinite tensioned beam. Driven by a unit wave arriving from mid-span,
@@ -64,7 +64,7 @@ pub struct EndResponse {
 }
 
 /// Energy flux of a travelling wave of amplitude A: Π = ½ω k₁ (T + 2EI k₁²)|A|²
-/// (group velocity times energy density, PHYSICS.md §7).
+/// (group velocity times energy density, docs/physics.md §7).
 pub fn wave_energy_flux_w(
     tension_n: f64,
     ei_nm2: f64,

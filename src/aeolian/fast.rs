@@ -1,4 +1,4 @@
-//! The optimiser's fast path (PHYSICS.md §7, last paragraph). Spans are long
+//! The optimiser's fast path (docs/physics.md §7 "Fast path"). Spans are long
 //! against loops, so the end regions decide everything: each end is an
 //! [`EndModel`] terminated by the exact semi-infinite conductor, giving its
 //! reflection R_j and clamp fields per unit incoming wave. In the span the

@@ -1,7 +1,7 @@
 //! Fatigue life of the outer strands: the CIGRE Safe Border Line (stress
 //! amplitude against cycles), Miner's rule over a year of vibration, and the
 //! Weibull wind-speed distribution that says how many hours each state lasts
-//! (PHYSICS.md §8). Stresses are zero-to-peak σ_a, in Pa at the interface.
+//! (docs/physics.md §8). Stresses are zero-to-peak σ_a, in Pa at the interface.
 
 use serde::{Deserialize, Serialize};
 

@@ -1,4 +1,4 @@
-//! Fatigue life from the response (PHYSICS.md §8): each resonance stands for
+//! Fatigue life from the response (docs/physics.md §8): each resonance stands for
 //! the wind speeds nearer to it than to its neighbours; the hours a year the
 //! wind spends there, times its frequency, give its cycles; the CIGRE Safe
 //! Border Line gives the cycles to failure at its stress; Miner's sum over

@@ -1,4 +1,4 @@
-//! The full-span resonance model (PHYSICS.md §7): at every natural frequency
+//! The full-span resonance model (docs/physics.md §7): at every natural frequency
 //! of the coupled conductor + damper system inside the wind band, the complex
 //! forced response to a wind load that follows the mode, the loops cut at the
 //! mode's zero crossings, exact damper dissipation from the FE solution, and

@@ -1,6 +1,6 @@
 //! Conductor self-damping: the power per metre the strands dissipate by
 //! interstrand friction, which the wind must overcome before vibration grows
-//! (PHYSICS.md §6). Empirical power laws p_c = k Y^l f^m/(T/1000)^n with the
+//! (docs/physics.md §6). Empirical power laws p_c = k Y^l f^m/(T/1000)^n with the
 //! published exponent presets, and the physics-based Foti & Martinelli (2018) model.
 
 use std::f64::consts::PI;

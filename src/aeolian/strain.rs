@@ -62,7 +62,7 @@ pub fn from_microstrain(strain_ue: f64) -> f64 {
     strain_ue * 1e-6
 }
 
-/// Bending stress and strain at one point, both ways (PHYSICS.md §1).
+/// Bending stress and strain at one point, both ways (docs/physics.md §1).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct BendingStrain {
     pub stress_zp_pa: f64,

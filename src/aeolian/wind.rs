@@ -65,8 +65,8 @@ pub struct WindPower {
 
 /// A wind power curve, with the turbulence intensity that scales it.
 ///
-/// β applies to every curve (a choice: PHYSICS.md states β with the CIGRE
-/// form only). The curves describe smooth flow and β models how turbulence
+/// β applies to every curve (a choice, docs/physics.md §5: its source states
+/// β with the CIGRE form only). The curves describe smooth flow and β models how turbulence
 /// degrades lock-in, whichever smooth-flow curve is used. With I_v = 0 (the
 /// default) every curve is exactly as published.
 #[derive(Debug, Clone, PartialEq)]

@@ -1,6 +1,6 @@
 //! Two-node Hermite cubic element of the tensioned Euler–Bernoulli beam
 //! (thesis eqs. 3.51, 3.60–3.62, with the tension term's decimals made exact
-//! and its sign fixed to add stiffness, PHYSICS.md §2). DOFs [w₁, θ₁, w₂, θ₂].
+//! and its sign fixed to add stiffness, docs/physics.md §2). DOFs [w₁, θ₁, w₂, θ₂].
 //! The same kernels serve the messenger arms (T = 0).
 
 /// A 4×4 element matrix, row-major.

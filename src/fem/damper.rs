@@ -1,4 +1,4 @@
-//! The generalised Stockbridge damper element (PHYSICS.md §3): rigid clamp of
+//! The generalised Stockbridge damper element (docs/physics.md §3): rigid clamp of
 //! height h, two messenger arms of several Hermite elements each, counterweights
 //! with mass, rotary inertia and centre-of-gravity offset, hysteretic loss.
 //! Its matrices are on local DOFs [w, θ, arm 0 nodes…, arm 1 nodes…], where

@@ -1,4 +1,4 @@
-//! Automatic conductor mesh (PHYSICS.md §2): at least `elements_per_half_wave`
+//! Automatic conductor mesh (docs/physics.md §2): at least `elements_per_half_wave`
 //! elements per loop at the top frequency, graded down near every clamp (span
 //! ends and damper clamps) where the bending boundary layer √(EI/T) is a few
 //! centimetres, with nodes exactly at every damper clamp and at 89 mm from

@@ -1,5 +1,5 @@
 //! Finite element model of the conductor coupled two-way with every
-//! Stockbridge damper on it (PHYSICS.md §2–4): element kernels (`beam`,
+//! Stockbridge damper on it (docs/physics.md §2–4): element kernels (`beam`,
 //! `damper`), the automatic `mesh`, global `assembly` on skyline storage,
 //! natural frequencies (`modes`) and each damper's own `impedance`.
 

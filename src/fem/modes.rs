@@ -1,4 +1,4 @@
-//! Natural frequencies and mode shapes of the coupled system (PHYSICS.md §4):
+//! Natural frequencies and mode shapes of the coupled system (docs/physics.md §4):
 //! Kφ = ω²Mφ with η = 0, solved on the skyline matrices by Sturm counts and
 //! inverse iteration. The mesh is chosen for the highest frequency asked and
 //! refined if the modes found go past it.

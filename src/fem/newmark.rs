@@ -1,7 +1,7 @@
 //! Newmark average-acceleration time integration (β = 1/4, γ = 1/2) of
 //! M ü + C u̇ + K u = F(t) on the skyline matrices: unconditionally stable and
 //! free of numerical damping, it checks the frequency-domain response in the
-//! time domain (PHYSICS.md §9.8) and reruns the thesis's forced runs (its §4.2).
+//! time domain (docs/physics.md §9.8) and reruns the thesis's forced runs (its §4.2).
 
 use super::FemError;
 use crate::linalg::skyline::{combine, LdlFactor, SkylineMatrix};

@@ -1,5 +1,5 @@
 //! Free waves of the tensioned beam: the dispersion relation EI k⁴ + T k² = m ω²
-//! (PHYSICS.md §2). Used to size the mesh (loop length at the top frequency)
+//! (docs/physics.md §2). Used to size the mesh (loop length at the top frequency)
 //! and, later, for exact semi-infinite terminations.
 
 /// Propagating and evanescent wavenumbers (k₁, k₂) in rad/m at ω.

@@ -1,4 +1,4 @@
-//! Pictures (PRODUCT.md "Pictures"): SVG plots an engineer looks at rather
+//! Pictures (docs/interfaces.md "Pictures"): SVG plots an engineer looks at rather
 //! than reads — strain against wind speed with the limit line, the damper
 //! impedance, the amplitude envelope along the span and the optimiser's
 //! designs side by side.

@@ -1,4 +1,4 @@
-//! Input layer: the catalogue resolves, the PRODUCT.md example resolves to
+//! Input layer: the catalogue resolves, the docs/interfaces.md "Interfaces" example resolves to
 //! the expected model, every validation rule reports its field path, and
 //! defaults are written to `assumptions`.
 
@@ -13,7 +13,7 @@ use stockbridge::input::{
 use stockbridge::model::standards::STANDARD_GRAVITY_M_S2;
 use stockbridge::model::Support;
 
-/// The case of PRODUCT.md "Interfaces", verbatim.
+/// The case of docs/interfaces.md "Interfaces", verbatim.
 const PRODUCT_EXAMPLE: &str = r#"{
   "conductor": "acsr-240-40",
   "span": {"length_m": 372, "tension": {"rts_percent": 20}, "supports": "clamped"},

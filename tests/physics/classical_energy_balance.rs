@@ -1,4 +1,4 @@
-//! PHYSICS.md §9.6: with no damper, the full-span resonance model reduces to
+//! docs/physics.md §9.6: with no damper, the full-span resonance model reduces to
 //! the classical per-metre energy balance p_w(Y) = p_c(Y): every loop has the
 //! same antinode, so the loop-weighted sums balance at the same Y. The
 //! classical Y is solved here independently by bisection on the per-metre

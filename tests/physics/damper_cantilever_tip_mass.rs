@@ -1,4 +1,4 @@
-//! PHYSICS.md §9.5: a damper alone on a fixed clamp (w = θ = 0) with massless
+//! docs/physics.md §9.5: a damper alone on a fixed clamp (w = θ = 0) with massless
 //! messengers. Each arm is then a cantilever with a tip mass and rotary
 //! inertia: condensing the interior messenger nodes must give exactly
 //! K = EI/ℓ³[12, −6ℓ; −6ℓ, 4ℓ²] and M = diag(m, J) on the tip (v, v'), to 1e-6,

@@ -1,4 +1,4 @@
-//! PHYSICS.md §7: for a light damper, the first-order estimate of its power,
+//! docs/physics.md §7: for a light damper, the first-order estimate of its power,
 //! P_d ≈ ½ω·Im(φ_cᵀ Z_d φ_c) on the undamped mode φ, agrees with the exact
 //! dissipation from the coupled forced response within a few percent (both
 //! per unit antinode amplitude squared). A heavy, well placed damper changes

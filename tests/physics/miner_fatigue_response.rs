@@ -1,4 +1,4 @@
-//! Fatigue life from a response (PHYSICS.md §8): each resonance takes the
+//! Fatigue life from a response (docs/physics.md §8): each resonance takes the
 //! wind speeds nearer to it than to its neighbours; cycles = f·3600·hours;
 //! N from the CIGRE Safe Border Line (multi-layer: σ = 450·N^−0.2 MPa below
 //! 1.56e7 cycles); Miner's sum. Checked against a hand calculation.

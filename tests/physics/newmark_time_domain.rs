@@ -1,5 +1,5 @@
 //! Time domain (Newmark, average acceleration) against the frequency domain
-//! (PHYSICS.md §9 item 8), and a rerun of the thesis's chapter 4.2 forced
+//! (docs/physics.md §9 item 8), and a rerun of the thesis's chapter 4.2 forced
 //! vibration of the undamped 372 m ACSR 240/40 span (report only).
 
 use crate::common::*;

@@ -1,4 +1,4 @@
-//! Poffenberger–Swart factor K for Aster 570 (PHYSICS.md §8 check vector:
+//! Poffenberger–Swart factor K for Aster 570 (docs/physics.md §8 check vector:
 //! m 1.571 kg/m, D 31.05 mm, RTS 185.3 kN, EI_min 28.28 N·m², d_a 3.45 mm,
 //! E_a 68 GPa): K = 31.13, 33.98, 36.54 MPa/mm at 15, 20, 25 % RTS.
 

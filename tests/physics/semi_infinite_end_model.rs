@@ -1,4 +1,4 @@
-//! The end model of the optimiser's fast path (PHYSICS.md §7 "Fast path",
+//! The end model of the optimiser's fast path (docs/physics.md §7 "Fast path",
 //! §9 item 7): the exact semi-infinite termination against condensed finite
 //! elements, energy conservation and the energy flux identity, transparency of
 //! the cut, end B mirroring, and the clamped-end bending amplitude against the
