@@ -13,8 +13,8 @@
 //! - [`PreparedOptimisation`] → [`OptimiseOutput`] (and [`optimisation_svg`]);
 //! - [`PreparedImpedance`] → [`ImpedanceOutput`] (and [`impedance_svg`]).
 //!
-//! [`modes`], [`response`], [`optimise`], [`impedance`] and
-//! [`impedance_cli`] prepare and compute in one call.
+//! [`modes`], [`response`], [`optimise`] and [`impedance`] prepare and
+//! compute in one call.
 //!
 //! Requests are resolved by the input layer's loaders ([`input::load_case`],
 //! [`input::response_case`], [`input::load_optimisation`]); nothing here
@@ -39,7 +39,7 @@ use serde::Serialize;
 
 /// Most dampers on one span end an optimiser search may ask for: the input
 /// layer's limit, which the service's `--max-dampers-per-end` defaults to.
-pub const MAX_DAMPERS_PER_END: usize = input::MAX_PER_END;
+pub(crate) const MAX_DAMPERS_PER_END: usize = input::MAX_PER_END;
 
 /// Why an operation gave no answer. The interfaces map the kinds to their
 /// own signals (the service to HTTP statuses, the CLI to its exit status).
@@ -235,11 +235,6 @@ impl PreparedImpedance {
 /// Laboratory impedance curve of a damper from the HTTP request form.
 pub fn impedance(request_json: &str) -> Result<ImpedanceOutput, OperationError> {
     PreparedImpedance::from_json(request_json)?.compute()
-}
-
-/// Laboratory impedance curve of a damper from the CLI form.
-pub fn impedance_cli(arg_or_json: &str) -> Result<ImpedanceOutput, OperationError> {
-    PreparedImpedance::from_cli(arg_or_json)?.compute()
 }
 
 /// The impedance curve as an SVG plot (magnitude, phase, power at 0.1 m/s).
@@ -457,7 +452,7 @@ impl ResponseRun {
         &self.answer
     }
 
-    pub fn into_answer(self) -> ResponseOutput {
+    pub(crate) fn into_answer(self) -> ResponseOutput {
         self.answer
     }
 

@@ -30,7 +30,7 @@ pub struct Powers {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Balance {
+pub(crate) struct Balance {
     /// Scale applied to the unit response.
     pub scale: f64,
     pub status: BalanceStatus,
@@ -39,7 +39,7 @@ pub struct Balance {
 
 /// Loops of the unit response: their lengths and antinode amplitudes (zp).
 #[derive(Debug, Clone, Copy)]
-pub struct Loops<'a> {
+pub(crate) struct Loops<'a> {
     pub lengths_m: &'a [f64],
     pub y_zp_m: &'a [f64],
 }
@@ -92,7 +92,7 @@ fn net(p: &Powers) -> f64 {
 }
 
 /// Solves P_w(s) = P_c(s) + s²·P_d(1) for the largest s > 0.
-pub fn solve_balance(
+pub(crate) fn solve_balance(
     loops: Loops,
     frequency_hz: f64,
     tension_n: f64,

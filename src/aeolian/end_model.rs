@@ -196,7 +196,7 @@ impl EndModel {
 
     /// The end region as its own span (clamp at x' = 0, B mirrored) and each
     /// of its dampers' index in the full span, without building the model.
-    pub fn end_span(
+    pub(crate) fn end_span(
         span: &Span,
         end: End,
         top_frequency_hz: f64,

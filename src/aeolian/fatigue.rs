@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use super::{require_non_negative, require_positive, AeolianError, AluminiumLayers};
 
 /// Mean hours in a year (365.25 days).
-pub const HOURS_PER_YEAR: f64 = 8766.0;
+pub(crate) const HOURS_PER_YEAR: f64 = 8766.0;
 
 /// A two-branch S–N curve σ_a = A·N^(−b) (σ_a in MPa, zero-to-peak).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -114,7 +114,7 @@ pub struct StressBin {
 }
 
 impl StressBin {
-    pub fn cycles_per_year(&self) -> f64 {
+    pub(crate) fn cycles_per_year(&self) -> f64 {
         self.frequency_hz * 3600.0 * self.hours_per_year
     }
 }

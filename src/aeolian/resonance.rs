@@ -38,7 +38,7 @@ pub fn full_response(
 
 /// [`full_response`] and the modal solution it ran on (its resonances are
 /// in the order of the solution's modes).
-pub fn full_response_with_system(
+pub(crate) fn full_response_with_system(
     span: &Span,
     settings: &AeolianSettings,
     mesh: &MeshSpec,
@@ -74,7 +74,7 @@ pub fn full_response_with_system(
 /// Antinode amplitude of every loop along the span at one resonance
 /// (zero-to-peak), placed at the loop's centre.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Envelope {
+pub(crate) struct Envelope {
     pub frequency_hz: f64,
     pub x_m: Vec<f64>,
     pub amplitude_zp_m: Vec<f64>,
@@ -82,7 +82,7 @@ pub struct Envelope {
 
 /// The envelope at the resonance holding the worst counted clamp: the forced
 /// response of that mode scaled as its energy balance found it.
-pub fn worst_envelope(
+pub(crate) fn worst_envelope(
     solution: &ModalSolution,
     response: &SpanResponse,
 ) -> Result<Option<Envelope>, FemError> {
@@ -250,7 +250,7 @@ fn polish_peak(qe: &[Complex64; 4], xi0: f64, le: f64) -> f64 {
 
 /// Bending amplitude (peak-to-peak) at 89 mm each side of a damper clamp at x_d,
 /// relative to the clamp's rigid motion: 2|w(x_d ± a) − w(x_d) ∓ aθ(x_d)|.
-pub fn damper_bending_pp(system: &System, q: &[Complex64], x_d: f64) -> [f64; 2] {
+pub(crate) fn damper_bending_pp(system: &System, q: &[Complex64], x_d: f64) -> [f64; 2] {
     let a = BENDING_POINT_M;
     let (w0, t0) = system.deflection(q, x_d);
     let minus = system.deflection(q, x_d - a).0 - w0 + t0 * a;

@@ -156,7 +156,7 @@ fn worst_of(resonances: &[ResonanceResult]) -> Option<Worst> {
 
 /// Turns bending amplitudes into stresses, strains and ratios for one span tension.
 #[derive(Debug, Clone)]
-pub struct ClampEvaluator {
+pub(crate) struct ClampEvaluator {
     ps_factor_pa_per_m: f64,
     settings: AeolianSettings,
 }
@@ -181,7 +181,7 @@ impl ClampEvaluator {
         })
     }
 
-    pub fn evaluate(&self, location: ClampId, x_m: f64, y_b_pp_m: f64) -> ClampResult {
+    pub(crate) fn evaluate(&self, location: ClampId, x_m: f64, y_b_pp_m: f64) -> ClampResult {
         let kind = location.kind();
         let s = BendingStrain::from_bending_amplitude(
             self.ps_factor_pa_per_m,
@@ -209,7 +209,7 @@ impl ClampEvaluator {
 /// Bending amplitudes a response model found at one damper, per unit of
 /// the balance's scale, and its power and counterweight motion.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct DamperAmplitudes {
+pub(crate) struct DamperAmplitudes {
     /// The damper's number in the case (1-based).
     pub number: usize,
     pub x_m: f64,
@@ -221,7 +221,7 @@ pub struct DamperAmplitudes {
 
 /// One resonance's report, built clamp by clamp in the order the model
 /// visits them, then finished with the balance.
-pub struct ResonanceReport<'a> {
+pub(crate) struct ResonanceReport<'a> {
     evaluator: &'a ClampEvaluator,
     clamps: Vec<ClampResult>,
     dampers: Vec<DamperResult>,

@@ -44,7 +44,7 @@ pub enum Exponent {
 
 impl Exponent {
     /// The value a preset uses: a published value, or a range's midpoint.
-    pub fn preset_value(self) -> Option<f64> {
+    pub(crate) fn preset_value(self) -> Option<f64> {
         match self {
             Self::Published(v) => Some(v),
             Self::Range { low, high } => Some(0.5 * (low + high)),
@@ -239,7 +239,7 @@ pub enum SelfDamping {
 impl SelfDamping {
     /// The exponent l when the power scales exactly as Y^l at fixed f and T
     /// (a power law): the energy balance then sums the loops once.
-    pub fn amplitude_exponent(&self) -> Option<f64> {
+    pub(crate) fn amplitude_exponent(&self) -> Option<f64> {
         match self {
             Self::PowerLaw(law) => Some(law.l),
             Self::FotiMartinelli(_) => None,

@@ -13,7 +13,7 @@ use super::AluminiumLayers;
 /// at a resonance stays finite (docs/physics.md §7); its dissipation is not
 /// counted (self-damping is, from its own law). Small enough that the shape is
 /// the mode's to ~1e-4 even with neighbouring modes 1 % away.
-pub const CONDUCTOR_SHAPE_LOSS_FACTOR: f64 = 1e-6;
+pub(crate) const CONDUCTOR_SHAPE_LOSS_FACTOR: f64 = 1e-6;
 
 /// Resolved aeolian settings of one scenario.
 #[derive(Debug, Clone, PartialEq)]
@@ -45,7 +45,7 @@ impl AeolianSettings {
     }
 
     /// Wind speed that sheds vortices at f.
-    pub fn speed_at(&self, frequency_hz: f64) -> f64 {
+    pub(crate) fn speed_at(&self, frequency_hz: f64) -> f64 {
         frequency_hz * self.diameter_m / self.strouhal
     }
 }

@@ -5,10 +5,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{require_non_negative, require_positive, AeolianError, AluminiumLayers};
-use crate::model::standards::{
-    EPRI_ENDURANCE_MULTI_LAYER_ZP_PA, EPRI_ENDURANCE_SINGLE_LAYER_ZP_PA, IEEE_STRAIN_LIMIT_PP_UE,
-};
+use super::{require_non_negative, require_positive, AeolianError};
+use crate::model::standards::IEEE_STRAIN_LIMIT_PP_UE;
 
 /// Poffenberger–Swart factor K in Pa per metre of Y_b (peak-to-peak), giving
 /// σ_a (zero-to-peak) = K·Y_b:
@@ -38,28 +36,23 @@ pub fn ps_factor_pa_per_m(
 }
 
 /// σ_a (zero-to-peak) from K and the bending amplitude Y_b (peak-to-peak).
-pub fn bending_stress_zp_pa(ps_factor_pa_per_m: f64, y_b_pp_m: f64) -> f64 {
+pub(crate) fn bending_stress_zp_pa(ps_factor_pa_per_m: f64, y_b_pp_m: f64) -> f64 {
     ps_factor_pa_per_m * y_b_pp_m.abs()
 }
 
 /// ε_zp = σ_a/E_a (dimensionless).
-pub fn strain_zp(stress_zp_pa: f64, modulus_pa: f64) -> f64 {
+pub(crate) fn strain_zp(stress_zp_pa: f64, modulus_pa: f64) -> f64 {
     stress_zp_pa / modulus_pa
 }
 
 /// ε_pp = 2 ε_zp.
-pub fn strain_pp(strain_zp: f64) -> f64 {
+pub(crate) fn strain_pp(strain_zp: f64) -> f64 {
     2.0 * strain_zp
 }
 
 /// Strain → microstrain (µε).
-pub fn to_microstrain(strain: f64) -> f64 {
+pub(crate) fn to_microstrain(strain: f64) -> f64 {
     strain * 1e6
-}
-
-/// Microstrain (µε) → strain.
-pub fn from_microstrain(strain_ue: f64) -> f64 {
-    strain_ue * 1e-6
 }
 
 /// Bending stress and strain at one point, both ways (docs/physics.md §1).
@@ -110,14 +103,6 @@ impl Limit {
         Self::StrainPpUe(IEEE_STRAIN_LIMIT_PP_UE)
     }
 
-    /// EPRI endurance stress for the conductor's layer class.
-    pub fn epri_endurance(layers: AluminiumLayers) -> Self {
-        Self::StressZpPa(match layers {
-            AluminiumLayers::Single => EPRI_ENDURANCE_SINGLE_LAYER_ZP_PA,
-            AluminiumLayers::Multiple => EPRI_ENDURANCE_MULTI_LAYER_ZP_PA,
-        })
-    }
-
     /// Value / limit for the quantity this limit is expressed in. A
     /// non-positive limit is exceeded by anything (∞), 0/0 included.
     pub fn ratio(&self, stress_zp_pa: f64, strain_pp_ue: f64) -> f64 {
@@ -136,6 +121,7 @@ impl Limit {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::standards::EPRI_ENDURANCE_MULTI_LAYER_ZP_PA;
 
     #[test]
     fn zero_tension_is_the_finite_limit() {
@@ -162,7 +148,7 @@ mod tests {
         assert!((s.strain_zp_ue - 6.0e6 / 69e9 * 1e6).abs() < 1e-9);
         assert!((s.strain_pp_ue - 2.0 * s.strain_zp_ue).abs() < 1e-12);
         assert!((s.ratio(&Limit::ieee()) - s.strain_pp_ue / 150.0).abs() < 1e-12);
-        let epri = Limit::epri_endurance(AluminiumLayers::Multiple);
+        let epri = Limit::StressZpPa(EPRI_ENDURANCE_MULTI_LAYER_ZP_PA);
         assert!((s.ratio(&epri) - 6.0 / 8.5).abs() < 1e-12);
         assert_eq!(Limit::StressZpPa(0.0).ratio(0.0, 0.0), f64::INFINITY);
     }

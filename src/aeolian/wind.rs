@@ -10,16 +10,16 @@ use serde::Serialize;
 use super::{require_non_negative, AeolianError};
 
 /// Reference turbulence intensity of the CIGRE turbulence factor β.
-pub const TURBULENCE_REFERENCE: f64 = 0.09;
+pub(crate) const TURBULENCE_REFERENCE: f64 = 0.09;
 
 /// CIGRE polynomial fnc(x), x = Y_zp/D, highest power first (Foti & Martinelli 2018).
-pub const CIGRE_COEFFICIENTS_HIGH_TO_LOW: [f64; 4] = [-99.73, 101.62, 0.1627, 0.2256];
+pub(crate) const CIGRE_COEFFICIENTS_HIGH_TO_LOW: [f64; 4] = [-99.73, 101.62, 0.1627, 0.2256];
 
 /// Upper end of the CIGRE polynomial (its peak); beyond it fnc is held.
-pub const CIGRE_Y_OVER_D_ZP_MAX: f64 = 0.68;
+pub(crate) const CIGRE_Y_OVER_D_ZP_MAX: f64 = 0.68;
 
 /// IEC 61897 (1998) Annex C: z = Σ aₙ (log₁₀ r)ⁿ, fnc = 10^z, r = Y_pp/D.
-pub const IEC_61897_COEFFICIENTS: [f64; 9] = [
+pub(crate) const IEC_61897_COEFFICIENTS: [f64; 9] = [
     -0.491949, -11.8029, -43.5532, -78.5876, -86.1199, -58.1808, -23.6082, -5.26705, -0.495885,
 ];
 

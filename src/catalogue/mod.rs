@@ -5,7 +5,7 @@
 //! object in a case), and the aeolian layer's own preset and curve types, so
 //! the physics never reads a file.
 
-pub mod records;
+pub(crate) mod records;
 
 use crate::aeolian::self_damping::{Exponent, SelfDampingPreset};
 use crate::aeolian::wind::PowerCurve;
@@ -20,11 +20,11 @@ const WIND_POWER_JSON: &str = include_str!("../../data/wind_power_curves.json");
 
 /// Id of the physics-based self-damping law of Foti & Martinelli (2018),
 /// which is not a power-law preset.
-pub const FOTI_MARTINELLI_2018: &str = "foti-martinelli-2018";
+pub(crate) const FOTI_MARTINELLI_2018: &str = "foti-martinelli-2018";
 /// Id of the CIGRE polynomial wind power curve (the default).
 pub const CIGRE: &str = "cigre";
 /// Id of the IEC 61897 (1998) Annex C wind power function.
-pub const IEC_61897: &str = "iec-61897";
+pub(crate) const IEC_61897: &str = "iec-61897";
 
 /// The CIGRE polynomial as the data file states it (the law itself is
 /// [`crate::aeolian::wind`]'s; a test holds the two equal).
@@ -194,11 +194,6 @@ impl Catalogue {
             .collect()
     }
 
-    /// Power-law presets, in file order (without Foti–Martinelli).
-    pub fn self_damping_presets(&self) -> &[SelfDampingPreset] {
-        &self.self_damping_presets
-    }
-
     pub fn self_damping_preset(&self, id: &str) -> Option<&SelfDampingPreset> {
         self.self_damping_presets.iter().find(|l| l.id == id)
     }
@@ -281,7 +276,7 @@ mod tests {
     #[test]
     fn embedded_presets_parse() {
         let cat = Catalogue::get();
-        assert_eq!(cat.self_damping_presets().len(), 12);
+        assert_eq!(cat.self_damping_law_ids().len(), 12 + 1);
         assert_eq!(
             cat.self_damping_preset("rawlins-1983").unwrap().n,
             Exponent::Unpublished

@@ -12,7 +12,7 @@ use crate::linalg::Scalar;
 use crate::model::{Span, Support};
 
 /// Largest system the service will build (a 400 m span meshed to 150 Hz is ~35 000).
-pub const MAX_DOFS: usize = 200_000;
+pub(crate) const MAX_DOFS: usize = 200_000;
 
 /// Where each physical DOF lives in the global vector (None: constrained).
 #[derive(Debug, Clone, PartialEq)]
@@ -204,7 +204,7 @@ impl System {
     }
 
     /// Conductor w at every node (constrained DOFs read as zero).
-    pub fn nodal_w<T: Scalar>(&self, q: &[T]) -> Vec<T> {
+    pub(crate) fn nodal_w<T: Scalar>(&self, q: &[T]) -> Vec<T> {
         self.dofs
             .node
             .iter()

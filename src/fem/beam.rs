@@ -4,10 +4,10 @@
 //! The same kernels serve the messenger arms (T = 0).
 
 /// A 4×4 element matrix, row-major.
-pub type Mat4 = [[f64; 4]; 4];
+pub(crate) type Mat4 = [[f64; 4]; 4];
 
 /// Consistent mass matrix of an element of length `l_m` and mass per length `mass_kg_m`.
-pub fn consistent_mass(mass_kg_m: f64, l_m: f64) -> Mat4 {
+pub(crate) fn consistent_mass(mass_kg_m: f64, l_m: f64) -> Mat4 {
     let c = mass_kg_m * l_m / 420.0;
     let l = l_m;
     scale(
@@ -22,7 +22,7 @@ pub fn consistent_mass(mass_kg_m: f64, l_m: f64) -> Mat4 {
 }
 
 /// Bending stiffness matrix EI/l³[…].
-pub fn bending_stiffness(ei_nm2: f64, l_m: f64) -> Mat4 {
+pub(crate) fn bending_stiffness(ei_nm2: f64, l_m: f64) -> Mat4 {
     let l = l_m;
     let c = ei_nm2 / (l * l * l);
     scale(
@@ -37,7 +37,7 @@ pub fn bending_stiffness(ei_nm2: f64, l_m: f64) -> Mat4 {
 }
 
 /// Geometric (string) stiffness from the tension, T/(30 l)[…] (eq. 3.62 exact).
-pub fn geometric_stiffness(tension_n: f64, l_m: f64) -> Mat4 {
+pub(crate) fn geometric_stiffness(tension_n: f64, l_m: f64) -> Mat4 {
     let l = l_m;
     let c = tension_n / (30.0 * l);
     scale(
@@ -64,7 +64,7 @@ pub fn shape(xi_m: f64, l_m: f64) -> [f64; 4] {
 }
 
 /// Slopes dN/dξ of the shape functions: θ(ξ) = N'·q.
-pub fn shape_slope(xi_m: f64, l_m: f64) -> [f64; 4] {
+pub(crate) fn shape_slope(xi_m: f64, l_m: f64) -> [f64; 4] {
     let s = xi_m / l_m;
     let s2 = s * s;
     [
@@ -78,7 +78,7 @@ pub fn shape_slope(xi_m: f64, l_m: f64) -> [f64; 4] {
 /// Four-point Gauss–Legendre rule on [−1, 1] (points, weights): exact for
 /// polynomials up to degree 7, so for every product of two cubic shape functions
 /// and a linear rigid-body field.
-pub fn gauss4() -> ([f64; 4], [f64; 4]) {
+pub(crate) fn gauss4() -> ([f64; 4], [f64; 4]) {
     let a = (3.0 / 7.0 - 2.0 / 7.0 * (6.0f64 / 5.0).sqrt()).sqrt();
     let b = (3.0 / 7.0 + 2.0 / 7.0 * (6.0f64 / 5.0).sqrt()).sqrt();
     let wa = (18.0 + 30f64.sqrt()) / 36.0;

@@ -169,7 +169,7 @@ pub fn clamp_dynamic_stiffness(m: &DamperMatrices, omega_rad_s: f64) -> Option<M
 
 /// Vertical displacement of each counterweight's centre of gravity,
 /// W_cw = w + s(ℓ − e)θ + v(ℓ) − e v'(ℓ), from the damper's local DOF values.
-pub fn counterweight_displacements<T: crate::linalg::Scalar>(
+pub(crate) fn counterweight_displacements<T: crate::linalg::Scalar>(
     damper: &Damper,
     arm_sign: [f64; 2],
     m: &DamperMatrices,

@@ -30,7 +30,7 @@ pub struct Impedance {
 
 /// `points` frequencies spaced geometrically from `from_hz` to `to_hz`
 /// (the damper's resonances are narrow at the low end).
-pub fn frequency_grid(from_hz: f64, to_hz: f64, points: usize) -> Vec<f64> {
+pub(crate) fn frequency_grid(from_hz: f64, to_hz: f64, points: usize) -> Vec<f64> {
     if points < 2 {
         return vec![from_hz];
     }

@@ -57,18 +57,6 @@ impl Mesh {
         };
         (e, x - self.nodes_x_m[e])
     }
-
-    /// Node index at exactly x (within 1 µm), if any.
-    pub fn node_at(&self, x_m: f64) -> Option<usize> {
-        let (e, xi) = self.locate(x_m);
-        if xi.abs() < 1e-6 {
-            Some(e)
-        } else if (self.nodes_x_m[e + 1] - x_m).abs() < 1e-6 {
-            Some(e + 1)
-        } else {
-            None
-        }
-    }
 }
 
 /// Builds the mesh of a span; refuses (before allocating) one whose DOF count

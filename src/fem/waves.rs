@@ -13,7 +13,7 @@ pub fn wavenumbers(tension_n: f64, ei_nm2: f64, mass_kg_m: f64, omega_rad_s: f64
 }
 
 /// Loop length λ/2 = π/k₁ at frequency f.
-pub fn loop_length_m(tension_n: f64, ei_nm2: f64, mass_kg_m: f64, frequency_hz: f64) -> f64 {
+pub(crate) fn loop_length_m(tension_n: f64, ei_nm2: f64, mass_kg_m: f64, frequency_hz: f64) -> f64 {
     let (k1, _) = wavenumbers(
         tension_n,
         ei_nm2,

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use std::fmt;
 
 /// Path shown for a problem with the whole document rather than one field.
-pub const ROOT_PATH: &str = "$";
+pub(crate) const ROOT_PATH: &str = "$";
 
 /// One problem with one field of a request.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]

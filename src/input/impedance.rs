@@ -9,16 +9,16 @@ use super::resolver::{dedup, Resolver};
 use crate::model;
 use serde::{Deserialize, Serialize};
 
-pub const DEFAULT_IMPEDANCE_FROM_HZ: f64 = 5.0;
-pub const DEFAULT_IMPEDANCE_TO_HZ: f64 = 100.0;
-pub const DEFAULT_IMPEDANCE_POINTS: usize = 200;
-pub const MIN_IMPEDANCE_POINTS: usize = 2;
-pub const MAX_IMPEDANCE_POINTS: usize = 10_000;
+pub(crate) const DEFAULT_IMPEDANCE_FROM_HZ: f64 = 5.0;
+pub(crate) const DEFAULT_IMPEDANCE_TO_HZ: f64 = 100.0;
+pub(crate) const DEFAULT_IMPEDANCE_POINTS: usize = 200;
+pub(crate) const MIN_IMPEDANCE_POINTS: usize = 2;
+pub(crate) const MAX_IMPEDANCE_POINTS: usize = 10_000;
 
 /// The request as the user writes it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ImpedanceInput {
+pub(crate) struct ImpedanceInput {
     pub damper: DamperRef,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub from_hz: Option<f64>,
@@ -49,7 +49,7 @@ pub fn parse_impedance_request(json: &str) -> Result<ImpedanceRequest, InputErro
 }
 
 /// Check and resolve an impedance request, reporting every problem.
-pub fn resolve_impedance(input: &ImpedanceInput) -> Result<ImpedanceRequest, InputError> {
+pub(crate) fn resolve_impedance(input: &ImpedanceInput) -> Result<ImpedanceRequest, InputError> {
     resolve_impedance_at(input, "damper")
 }
 

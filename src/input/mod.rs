@@ -27,17 +27,15 @@ mod resolver;
 mod search;
 mod settings;
 
-pub use case::{Case, ModesRequest, ResponseModel, Tension};
-pub use error::{FieldError, InputError, ROOT_PATH};
-pub use impedance::{
-    parse_impedance_cli, parse_impedance_request, ImpedanceInput, ImpedanceRequest,
-};
-pub use resolve::{
-    load_optimisation, load_response, resolve_case, response_case, OptimisationCase, ResolvedCase,
-    ResponseCase,
-};
-pub use search::MAX_PER_END;
-pub use settings::{LimitInput, LimitKind, SelfDampingInput};
+pub(crate) use case::{Case, ResponseModel};
+pub use case::{ModesRequest, Tension};
+pub use error::{FieldError, InputError};
+pub use impedance::{parse_impedance_cli, parse_impedance_request, ImpedanceRequest};
+pub(crate) use resolve::{load_optimisation, load_response, OptimisationCase, ResponseCase};
+pub use resolve::{resolve_case, ResolvedCase};
+pub(crate) use search::MAX_PER_END;
+pub(crate) use settings::LimitInput;
+pub use settings::{LimitKind, SelfDampingInput};
 
 /// Parse a case. Text that is not JSON is [`InputError::Malformed`]; JSON
 /// that does not fit the case schema is [`InputError::Invalid`] with the

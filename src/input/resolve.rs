@@ -25,7 +25,7 @@ use crate::model::{self, End, Support};
 use crate::optimise::Problem;
 
 /// Longest span accepted, far beyond any built (about 5 km).
-pub const MAX_SPAN_LENGTH_M: f64 = 100_000.0;
+pub(crate) const MAX_SPAN_LENGTH_M: f64 = 100_000.0;
 
 /// A case ready for computation.
 #[derive(Debug, Clone, PartialEq)]
@@ -54,7 +54,7 @@ pub struct ResolvedCase {
 
 impl ResolvedCase {
     /// The 1-based number in the case of each damper of `span.dampers`.
-    pub fn damper_numbers(&self) -> Vec<usize> {
+    pub(crate) fn damper_numbers(&self) -> Vec<usize> {
         self.damper_case_indices.iter().map(|i| i + 1).collect()
     }
 }
@@ -144,7 +144,7 @@ fn span_length(l: f64, p: &mut Resolver) -> Option<f64> {
 
 /// A case ready for the aeolian response.
 #[derive(Debug, Clone)]
-pub struct ResponseCase {
+pub(crate) struct ResponseCase {
     pub case: ResolvedCase,
     pub settings: AeolianSettings,
     /// The case's mesh with its top frequency raised to the band's top.
@@ -154,12 +154,12 @@ pub struct ResponseCase {
 }
 
 /// Parse and resolve a response request.
-pub fn load_response(json: &str) -> Result<ResponseCase, InputError> {
+pub(crate) fn load_response(json: &str) -> Result<ResponseCase, InputError> {
     response_case(super::load_case(json)?)
 }
 
 /// The energy balance's settings of a resolved case.
-pub fn response_case(case: ResolvedCase) -> Result<ResponseCase, InputError> {
+fn response_case(case: ResolvedCase) -> Result<ResponseCase, InputError> {
     let mut p = Resolver::new();
     let settings = aeolian_settings(&case, &mut p);
     let (settings, extra) = p.finish(settings, "the case")?;
@@ -176,7 +176,7 @@ pub fn response_case(case: ResolvedCase) -> Result<ResponseCase, InputError> {
 }
 
 /// An optimisation request ready to run.
-pub struct OptimisationCase {
+pub(crate) struct OptimisationCase {
     pub case: ResolvedCase,
     pub problem: Problem,
     /// The case's, the settings' and the search's assumptions, in that order.
@@ -186,7 +186,7 @@ pub struct OptimisationCase {
 /// Parse and resolve an optimisation request: the case, its settings, the
 /// search and every scenario. Whatever would make the job fail before it
 /// computes is refused here.
-pub fn load_optimisation(json: &str) -> Result<OptimisationCase, InputError> {
+pub(crate) fn load_optimisation(json: &str) -> Result<OptimisationCase, InputError> {
     let raw = super::parse_case(json)?;
     let case = resolve_case(&raw)?;
     let mut p = Resolver::new();

@@ -24,19 +24,19 @@ impl Resolver {
     }
 
     /// Record what was defaulted or derived, one sentence.
-    pub fn assume(&mut self, line: impl Into<String>) {
+    pub(crate) fn assume(&mut self, line: impl Into<String>) {
         self.assumptions.push(line.into());
     }
 
     /// Problems recorded so far; a step compares counts to learn whether it
     /// found any of its own.
-    pub fn error_count(&self) -> usize {
+    pub(crate) fn error_count(&self) -> usize {
         self.errors.len()
     }
 
     /// Run `step`, keeping its problems but dropping its assumptions (a
     /// value resolved only to be checked, not used as stated).
-    pub fn checking_only<T>(&mut self, step: impl FnOnce(&mut Self) -> T) -> T {
+    pub(crate) fn checking_only<T>(&mut self, step: impl FnOnce(&mut Self) -> T) -> T {
         let mark = self.assumptions.len();
         let value = step(self);
         self.assumptions.truncate(mark);
@@ -45,7 +45,7 @@ impl Resolver {
 
     /// Run `step` and return its assumptions instead of recording them, so
     /// the caller can place them after its own.
-    pub fn deferring<T>(&mut self, step: impl FnOnce(&mut Self) -> T) -> (T, Vec<String>) {
+    pub(crate) fn deferring<T>(&mut self, step: impl FnOnce(&mut Self) -> T) -> (T, Vec<String>) {
         let mark = self.assumptions.len();
         let value = step(self);
         (value, self.assumptions.split_off(mark))
@@ -99,7 +99,7 @@ impl Resolver {
     }
 
     /// v ≥ 0.
-    pub fn non_negative(&mut self, path: &str, v: f64) -> bool {
+    pub(crate) fn non_negative(&mut self, path: &str, v: f64) -> bool {
         if !self.finite(path, v) {
             return false;
         }
@@ -112,7 +112,7 @@ impl Resolver {
     }
 
     /// lo < v < hi.
-    pub fn open_interval(&mut self, path: &str, v: f64, lo: f64, hi: f64) -> bool {
+    pub(crate) fn open_interval(&mut self, path: &str, v: f64, lo: f64, hi: f64) -> bool {
         if !self.finite(path, v) {
             return false;
         }
@@ -125,7 +125,7 @@ impl Resolver {
     }
 
     /// lo ≤ v < hi.
-    pub fn half_open(&mut self, path: &str, v: f64, lo: f64, hi: f64) -> bool {
+    pub(crate) fn half_open(&mut self, path: &str, v: f64, lo: f64, hi: f64) -> bool {
         if !self.finite(path, v) {
             return false;
         }
@@ -138,7 +138,7 @@ impl Resolver {
     }
 
     /// lo ≤ n ≤ hi for counts.
-    pub fn count_in(&mut self, path: &str, n: u64, lo: u64, hi: u64) -> bool {
+    pub(crate) fn count_in(&mut self, path: &str, n: u64, lo: u64, hi: u64) -> bool {
         if n >= lo && n <= hi {
             true
         } else {
@@ -148,7 +148,7 @@ impl Resolver {
     }
 
     /// An optional value that must be positive when given.
-    pub fn positive_opt(&mut self, path: &str, v: Option<f64>) -> bool {
+    pub(crate) fn positive_opt(&mut self, path: &str, v: Option<f64>) -> bool {
         v.is_none_or(|v| self.positive(path, v))
     }
 }

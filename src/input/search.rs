@@ -21,13 +21,13 @@ use crate::optimise::spec::{Candidates, Orientation, SearchSpec};
 use serde::{Deserialize, Serialize};
 
 /// Most scenarios one optimisation may ask for (the product of the lists).
-pub const MAX_SCENARIOS: usize = 24;
+pub(crate) const MAX_SCENARIOS: usize = 24;
 /// Most dampers per span end.
-pub const MAX_PER_END: usize = 4;
+pub(crate) const MAX_PER_END: usize = 4;
 
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct SearchInput {
+pub(crate) struct SearchInput {
     pub max_per_end: Option<usize>,
     pub distance_m: Option<[f64; 2]>,
     pub min_spacing_m: Option<f64>,
@@ -47,14 +47,14 @@ pub struct SearchInput {
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
-pub enum DamperChoiceInput {
+pub(crate) enum DamperChoiceInput {
     Models(Vec<DamperRef>),
     Split { mass_split: MassSplitInput },
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct MassSplitInput {
+pub(crate) struct MassSplitInput {
     pub total_kg: [f64; 2],
     /// Heavier counterweight over lighter (which one faces the tower is the
     /// orientation, searched or heavier-outer).
@@ -64,7 +64,7 @@ pub struct MassSplitInput {
 
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ScenarioInput {
+pub(crate) struct ScenarioInput {
     pub tension_rts_percent: Option<Vec<f64>>,
     pub strouhal: Option<Vec<f64>>,
     pub turbulence_intensity: Option<Vec<f64>>,

@@ -21,10 +21,10 @@ use crate::model::standards::{
 };
 use serde::Serialize;
 
-pub const DEFAULT_TURBULENCE_INTENSITY: f64 = 0.0;
-pub const DEFAULT_SELF_DAMPING_LAW: &str = "kraus-hagedorn-1991";
-pub const DEFAULT_MODE_COUNT: usize = 10;
-pub const MAX_MODE_COUNT: usize = 10_000;
+pub(crate) const DEFAULT_TURBULENCE_INTENSITY: f64 = 0.0;
+pub(crate) const DEFAULT_SELF_DAMPING_LAW: &str = "kraus-hagedorn-1991";
+pub(crate) const DEFAULT_MODE_COUNT: usize = 10;
+pub(crate) const MAX_MODE_COUNT: usize = 10_000;
 
 /// Resolved wind settings.
 #[derive(Debug, Clone, PartialEq)]

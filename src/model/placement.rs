@@ -17,7 +17,7 @@ impl End {
     }
 
     /// Position from end A of a point `distance_m` from this end's clamp.
-    pub fn x_from_a_m(self, distance_m: f64, span_length_m: f64) -> f64 {
+    pub(crate) fn x_from_a_m(self, distance_m: f64, span_length_m: f64) -> f64 {
         match self {
             End::A => distance_m,
             End::B => span_length_m - distance_m,
@@ -25,7 +25,7 @@ impl End {
     }
 
     /// The end that owns a damper at `x_m`: the nearer one, end A at mid-span.
-    pub fn owning(x_m: f64, span_length_m: f64) -> End {
+    pub(crate) fn owning(x_m: f64, span_length_m: f64) -> End {
         if x_m <= 0.5 * span_length_m {
             End::A
         } else {
@@ -37,7 +37,7 @@ impl End {
 /// The arm that faces the tower when nothing says otherwise: the heavier
 /// counterweight (usual practice); with equal counterweights the longer arm,
 /// then the first.
-pub fn heavier_arm(d: &Damper) -> usize {
+pub(crate) fn heavier_arm(d: &Damper) -> usize {
     let [a, b] = &d.arms;
     let second = b.counterweight_kg > a.counterweight_kg
         || (b.counterweight_kg == a.counterweight_kg && b.length_m > a.length_m);
@@ -76,7 +76,7 @@ impl PlacedDamper {
 
     /// The stretch of span the clamp and arms occupy, from end A:
     /// [x − ℓ(arm toward −x), x + ℓ(arm toward +x)].
-    pub fn extent_m(&self) -> [f64; 2] {
+    pub(crate) fn extent_m(&self) -> [f64; 2] {
         let reach = |sign: f64| {
             self.damper
                 .arms

@@ -18,7 +18,7 @@ pub struct BaselineDesign {
 }
 
 /// Distance of the equal-effectiveness rule.
-pub fn equal_effectiveness_distance_m(
+pub(crate) fn equal_effectiveness_distance_m(
     span: &Span,
     strouhal: f64,
     speed_m_s: [f64; 2],
@@ -31,7 +31,7 @@ pub fn equal_effectiveness_distance_m(
 }
 
 /// The damper a baseline uses: the first candidate model, or the mass split's base.
-pub fn baseline_damper(candidates: &Candidates) -> Option<Damper> {
+pub(crate) fn baseline_damper(candidates: &Candidates) -> Option<Damper> {
     match candidates {
         Candidates::Models(m) => m.first().cloned(),
         Candidates::MassSplit { base, .. } => Some((**base).clone()),

@@ -105,7 +105,7 @@ pub struct Problem {
 
 /// The default distance range: from past the longest arm to one loop at the
 /// lowest band frequency (capped at a quarter of the span).
-pub fn default_distance_m(span: &Span, candidates: &Candidates, lowest_hz: f64) -> [f64; 2] {
+pub(crate) fn default_distance_m(span: &Span, candidates: &Candidates, lowest_hz: f64) -> [f64; 2] {
     let longest = candidates.longest_arm_m();
     let c = &span.conductor;
     let lo = (longest + 0.05).max(0.3);

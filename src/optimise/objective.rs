@@ -33,7 +33,7 @@ pub enum EvalError {
     Fem(#[from] FemError),
 }
 
-pub struct Objective<'a> {
+pub(crate) struct Objective<'a> {
     /// The span without dampers.
     pub span: Span,
     pub scenarios: Vec<ScenarioModel>,
@@ -48,7 +48,7 @@ pub struct Objective<'a> {
 
 /// Ratios of one design: the worst and every (scenario, frequency, location) value.
 #[derive(Debug, Clone)]
-pub struct Evaluation {
+pub(crate) struct Evaluation {
     pub worst: f64,
     pub ratios: Vec<f64>,
 }
@@ -79,14 +79,14 @@ impl<'a> Objective<'a> {
 
     /// Declares that the next `planned` evaluations make up `share` of the
     /// job, starting at fraction `start`.
-    pub fn begin_stage(&self, start: f64, share: f64, planned: u64) {
+    pub(crate) fn begin_stage(&self, start: f64, share: f64, planned: u64) {
         if let Ok(mut s) = self.stage.lock() {
             *s = (start, share, planned.max(1) + self.evaluations());
         }
     }
 
     /// The worst ratio and all ratios of a design on the fast path.
-    pub fn evaluate(&self, slots: &[Slot]) -> Result<Evaluation, EvalError> {
+    pub(crate) fn evaluate(&self, slots: &[Slot]) -> Result<Evaluation, EvalError> {
         if self.cancel.is_cancelled() {
             return Err(EvalError::Cancelled);
         }
@@ -142,7 +142,7 @@ impl<'a> Objective<'a> {
     }
 
     /// Worst ratio of a design on the fast path at `points` frequencies per scenario.
-    pub fn fast_worst(&self, slots: &[Slot], points: usize) -> Result<f64, EvalError> {
+    pub(crate) fn fast_worst(&self, slots: &[Slot], points: usize) -> Result<f64, EvalError> {
         let placed = place_slots(&self.span, slots);
         let mut worst: f64 = 0.0;
         for sc in &self.scenarios {
@@ -159,7 +159,7 @@ impl<'a> Objective<'a> {
     }
 
     /// Worst ratio of a design on the full-span resonance model, over the scenarios.
-    pub fn full_worst(&self, slots: &[Slot]) -> Result<f64, EvalError> {
+    pub(crate) fn full_worst(&self, slots: &[Slot]) -> Result<f64, EvalError> {
         if self.cancel.is_cancelled() {
             return Err(EvalError::Cancelled);
         }

@@ -43,7 +43,7 @@ impl CostFunction for SwarmProblem<'_, '_> {
 /// Particle swarm over the unit cube: the best point and its worst ratio
 /// first, then up to `alternates` other final particles, best first, each
 /// at least 0.05 (in the unit cube) from those before it.
-pub fn global_search(
+pub(crate) fn global_search(
     objective: &Objective,
     space: &DesignSpace,
     seed: u64,
@@ -104,7 +104,7 @@ pub fn global_search(
 
 /// Trust-region SLP on the continuous coordinates of the minimax; discrete
 /// coordinates (model, orientation) stay as in `x0`.
-pub fn refine(
+pub(crate) fn refine(
     objective: &Objective,
     space: &DesignSpace,
     x0: &[f64],

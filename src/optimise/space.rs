@@ -15,7 +15,7 @@ use crate::model::{Damper, End, PlacedDamper, Span};
 
 /// Rotary inertia of a counterweight rescaled to a new mass: geometrically
 /// similar bodies of one density have J ∝ m·size² ∝ m^(5/3).
-pub fn scaled_inertia(base_kg: f64, base_inertia_kg_m2: f64, new_kg: f64) -> f64 {
+pub(crate) fn scaled_inertia(base_kg: f64, base_inertia_kg_m2: f64, new_kg: f64) -> f64 {
     if base_kg > 0.0 {
         base_inertia_kg_m2 * (new_kg / base_kg).powf(5.0 / 3.0)
     } else {
@@ -196,7 +196,7 @@ impl DesignSpace {
     /// bounds allow): used to start the local refinement from a rule-of-thumb
     /// design. The slots must hold this space's counts; models and
     /// orientation map to the first candidate and the heavier arm outward.
-    pub fn encode(&self, slots: &[Slot]) -> Vec<f64> {
+    pub(crate) fn encode(&self, slots: &[Slot]) -> Vec<f64> {
         let per = self.per_slot();
         let mut x = Vec::with_capacity(self.dimension());
         for &e in &self.ends_searched() {

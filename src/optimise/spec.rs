@@ -30,7 +30,7 @@ impl Candidates {
     }
 
     /// The longest messenger arm of any candidate, in m.
-    pub fn longest_arm_m(&self) -> f64 {
+    pub(crate) fn longest_arm_m(&self) -> f64 {
         self.dampers()
             .iter()
             .flat_map(|d| d.arms.iter().map(|a| a.length_m))

@@ -36,7 +36,7 @@ impl Compute {
     }
 
     /// Computations admitted and not yet returned.
-    pub fn in_flight(&self, max_pending: usize) -> usize {
+    pub(crate) fn in_flight(&self, max_pending: usize) -> usize {
         max_pending.saturating_sub(self.admitted.available_permits())
     }
 

@@ -7,9 +7,9 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 /// Environment variable holding the bearer token; unset or empty = no auth.
-pub const TOKEN_ENV: &str = "STOCKBRIDGE_TOKEN";
+pub(crate) const TOKEN_ENV: &str = "STOCKBRIDGE_TOKEN";
 /// Environment variable for the log level (error, warn, info, debug, trace).
-pub const LOG_ENV: &str = "STOCKBRIDGE_LOG";
+pub(crate) const LOG_ENV: &str = "STOCKBRIDGE_LOG";
 
 /// `stockbridge serve` arguments.
 #[derive(Debug, Clone, clap::Args)]
@@ -94,7 +94,7 @@ fn seconds(name: &str, s: f64) -> Result<Duration, String> {
 
 impl ServeArgs {
     /// Check the arguments and read the token from the environment.
-    pub fn into_config(self) -> Result<Config, String> {
+    pub(crate) fn into_config(self) -> Result<Config, String> {
         let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
         let workers = self.workers.unwrap_or(cores);
         if workers == 0 {

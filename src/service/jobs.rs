@@ -24,15 +24,15 @@ use axum::response::{IntoResponse, Response};
 use axum::Json;
 use serde::{Deserialize, Serialize};
 
-pub const IDEMPOTENCY_KEY: &str = "idempotency-key";
+pub(crate) const IDEMPOTENCY_KEY: &str = "idempotency-key";
 /// Most characters in an idempotency key.
-pub const MAX_IDEMPOTENCY_KEY_LEN: usize = 255;
-pub const DEFAULT_PAGE: usize = 20;
-pub const MAX_PAGE: usize = 100;
+pub(crate) const MAX_IDEMPOTENCY_KEY_LEN: usize = 255;
+pub(crate) const DEFAULT_PAGE: usize = 20;
+pub(crate) const MAX_PAGE: usize = 100;
 
 /// A job as the API shows it.
 #[derive(Debug, Serialize)]
-pub struct JobView {
+pub(crate) struct JobView {
     pub id: String,
     pub status: JobStatus,
     pub created_at: String,
@@ -52,7 +52,7 @@ pub fn location(id: &str) -> String {
 }
 
 /// The view of a job; `with_result` false for list entries (results are large).
-pub fn view(job: JobRecord, with_result: bool) -> JobView {
+pub(crate) fn view(job: JobRecord, with_result: bool) -> JobView {
     JobView {
         href: location(&job.id),
         id: job.id,

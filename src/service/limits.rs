@@ -15,7 +15,7 @@ use crate::operations::{DamperCounts, Prepare};
 
 /// Prepare a request and check it against the service's limits: the one
 /// validation path of the synchronous routes and of job submission.
-pub fn admit<P: Prepare>(body: &str, limits: &Limits) -> Result<P, Problem> {
+pub(crate) fn admit<P: Prepare>(body: &str, limits: &Limits) -> Result<P, Problem> {
     let prepared = P::from_json(body)?;
     check_dampers_per_end(&prepared.damper_counts(), limits.max_dampers_per_end)?;
     Ok(prepared)
@@ -23,7 +23,10 @@ pub fn admit<P: Prepare>(body: &str, limits: &Limits) -> Result<P, Problem> {
 
 /// 422 if the case places, or the search asks for, more than `max_per_end`
 /// dampers on one end.
-pub fn check_dampers_per_end(counts: &DamperCounts, max_per_end: usize) -> Result<(), Problem> {
+pub(crate) fn check_dampers_per_end(
+    counts: &DamperCounts,
+    max_per_end: usize,
+) -> Result<(), Problem> {
     let mut errors = Vec::new();
     for (end, n) in ["A", "B"].into_iter().zip(counts.per_end) {
         if n > max_per_end {

@@ -35,7 +35,7 @@ pub struct Metrics {
 }
 
 /// Gauges known only at scrape time.
-pub struct Snapshot {
+pub(crate) struct Snapshot {
     pub jobs: Vec<(JobStatus, u64)>,
     pub queue_depth: usize,
     pub queue_capacity: usize,
@@ -65,7 +65,7 @@ impl Metrics {
     }
 
     /// The exposition text.
-    pub fn render(&self, snapshot: &Snapshot) -> String {
+    pub(crate) fn render(&self, snapshot: &Snapshot) -> String {
         let mut out = String::new();
         self.render_requests(&mut out);
         self.render_latency(&mut out);

@@ -32,7 +32,8 @@ pub mod sqlite;
 pub mod store;
 pub mod worker;
 
-pub use config::{Config, HealthcheckArgs, ServeArgs};
+pub(crate) use config::Config;
+pub use config::{HealthcheckArgs, ServeArgs};
 pub use healthcheck::healthcheck;
 
 use std::sync::atomic::{AtomicBool, Ordering};

@@ -6,10 +6,10 @@
 use std::sync::OnceLock;
 
 /// The document as written.
-pub const OPENAPI_YAML: &str = include_str!("../../api/openapi.yaml");
+pub(crate) const OPENAPI_YAML: &str = include_str!("../../api/openapi.yaml");
 
 /// The document as JSON text, converted once.
-pub fn openapi_json() -> Result<&'static str, String> {
+pub(crate) fn openapi_json() -> Result<&'static str, String> {
     static JSON: OnceLock<Result<String, String>> = OnceLock::new();
     JSON.get_or_init(|| {
         let doc: serde_json::Value = serde_norway::from_str(OPENAPI_YAML)

@@ -10,7 +10,7 @@ use axum::response::{IntoResponse, Response};
 use serde::Serialize;
 
 /// The media type of every error body.
-pub const PROBLEM_JSON: &str = "application/problem+json";
+pub(crate) const PROBLEM_JSON: &str = "application/problem+json";
 
 /// One refusal, ready to be sent.
 #[derive(Debug, Clone, Serialize)]
@@ -42,15 +42,15 @@ impl Problem {
         }
     }
 
-    pub fn bad_request(detail: impl Into<String>) -> Self {
+    pub(crate) fn bad_request(detail: impl Into<String>) -> Self {
         Self::new(StatusCode::BAD_REQUEST, "malformed-request", detail)
     }
 
-    pub fn not_found(detail: impl Into<String>) -> Self {
+    pub(crate) fn not_found(detail: impl Into<String>) -> Self {
         Self::new(StatusCode::NOT_FOUND, "not-found", detail)
     }
 
-    pub fn conflict(detail: impl Into<String>) -> Self {
+    pub(crate) fn conflict(detail: impl Into<String>) -> Self {
         Self::new(StatusCode::CONFLICT, "conflict", detail)
     }
 
@@ -66,14 +66,14 @@ impl Problem {
         }
     }
 
-    pub fn too_many(detail: impl Into<String>, retry_after_s: u64) -> Self {
+    pub(crate) fn too_many(detail: impl Into<String>, retry_after_s: u64) -> Self {
         Problem {
             retry_after_s: Some(retry_after_s),
             ..Self::new(StatusCode::TOO_MANY_REQUESTS, "queue-full", detail)
         }
     }
 
-    pub fn unavailable(slug: &str, detail: impl Into<String>, retry_after_s: u64) -> Self {
+    pub(crate) fn unavailable(slug: &str, detail: impl Into<String>, retry_after_s: u64) -> Self {
         Problem {
             retry_after_s: Some(retry_after_s),
             ..Self::new(StatusCode::SERVICE_UNAVAILABLE, slug, detail)
@@ -87,7 +87,7 @@ impl Problem {
 
 /// The HTTP status of each kind of failed operation: the one place the
 /// operations' error kinds become statuses (answers and stored job errors).
-pub fn operation_status(e: &OperationError) -> StatusCode {
+pub(crate) fn operation_status(e: &OperationError) -> StatusCode {
     match e {
         OperationError::Input(InputError::Malformed(_)) => StatusCode::BAD_REQUEST,
         OperationError::Input(InputError::Invalid(_)) => StatusCode::UNPROCESSABLE_ENTITY,

@@ -40,7 +40,7 @@ pub struct AppState {
 }
 
 /// One route: method, path template (axum syntax) and handler.
-pub struct Route {
+pub(crate) struct Route {
     pub method: Method,
     pub path: &'static str,
     pub handler: MethodRouter<AppState>,
@@ -55,7 +55,7 @@ fn route(method: Method, path: &'static str, handler: MethodRouter<AppState>) ->
 }
 
 /// Every route the server answers.
-pub fn route_table() -> Vec<Route> {
+pub(crate) fn route_table() -> Vec<Route> {
     vec![
         route(Method::POST, "/v1/modes", post(modes)),
         route(Method::POST, "/v1/response", post(response)),

@@ -42,7 +42,7 @@ CREATE INDEX IF NOT EXISTS jobs_status_created ON jobs (status, created_at_ms);
 const COLUMNS: &str = "seq, id, status, request, idempotency_key, created_at_ms, started_at_ms, \
                        finished_at_ms, attempts, progress, result, error";
 
-pub struct SqliteStore {
+pub(crate) struct SqliteStore {
     conn: Mutex<Connection>,
 }
 
@@ -59,7 +59,8 @@ impl SqliteStore {
     }
 
     /// A private in-memory database (tests).
-    pub fn in_memory() -> Result<Self, StoreError> {
+    #[cfg(test)]
+    pub(crate) fn in_memory() -> Result<Self, StoreError> {
         Self::init(Connection::open_in_memory().map_err(backend)?)
     }
 

@@ -30,9 +30,9 @@ use std::time::{Duration, Instant};
 use tokio::sync::{mpsc, oneshot, watch, OwnedSemaphorePermit, Semaphore};
 
 /// Progress is written to the store at most this often.
-pub const PROGRESS_INTERVAL: Duration = Duration::from_millis(250);
+pub(crate) const PROGRESS_INTERVAL: Duration = Duration::from_millis(250);
 /// A job started this many times by processes that died is failed at start.
-pub const MAX_ATTEMPTS: u32 = 3;
+pub(crate) const MAX_ATTEMPTS: u32 = 3;
 
 /// Run a store call on a blocking thread.
 pub async fn store_call<T, F>(store: &Arc<dyn JobStore>, f: F) -> Result<T, StoreError>
@@ -48,7 +48,7 @@ where
 
 /// What a job computes: the optimiser in the server, a stand-in in the
 /// worker's own tests. Its answer is stored as JSON.
-pub type Runner = Arc<
+pub(crate) type Runner = Arc<
     dyn Fn(&str, &(dyn Fn(Progress) + Sync), &CancelToken) -> Result<serde_json::Value, JobError>
         + Send
         + Sync,
@@ -110,16 +110,16 @@ impl Jobs {
     }
 
     /// Ids waiting in the queue.
-    pub fn queue_depth(&self) -> usize {
+    pub(crate) fn queue_depth(&self) -> usize {
         self.capacity - self.queue.capacity()
     }
 
-    pub fn queue_capacity(&self) -> usize {
+    pub(crate) fn queue_capacity(&self) -> usize {
         self.capacity
     }
 
     /// Workers busy with a job (the dispatcher's waiting permit is not one).
-    pub fn busy_workers(&self) -> usize {
+    pub(crate) fn busy_workers(&self) -> usize {
         self.lock_running().len()
     }
 
@@ -128,13 +128,13 @@ impl Jobs {
     }
 
     /// A place in the queue, or `None` if it is full.
-    pub fn reserve(&self) -> Option<mpsc::OwnedPermit<String>> {
+    pub(crate) fn reserve(&self) -> Option<mpsc::OwnedPermit<String>> {
         self.queue.clone().try_reserve_owned().ok()
     }
 
     /// Queue jobs found in the store at start (oldest first). More than the
     /// capacity wait their turn; new submissions get 429 until they fit.
-    pub fn enqueue_recovered(&self, ids: Vec<String>) {
+    pub(crate) fn enqueue_recovered(&self, ids: Vec<String>) {
         let queue = self.queue.clone();
         tokio::spawn(async move {
             for id in ids {
@@ -146,7 +146,7 @@ impl Jobs {
     }
 
     /// Ask a job running in this process to stop (it was cancelled in the store).
-    pub fn signal_cancel(&self, id: &str) {
+    pub(crate) fn signal_cancel(&self, id: &str) {
         if let Some(token) = self.lock_running().get(id) {
             token.cancel();
         }
