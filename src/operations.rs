@@ -25,6 +25,7 @@ use crate::aeolian::life::{fatigue_summary, FatigueSummary};
 use crate::aeolian::resonance::{full_response_with_system, worst_envelope, Envelope};
 use crate::aeolian::response::SpanResponse;
 use crate::aeolian::settings::{AeolianSettings, CONDUCTOR_SHAPE_LOSS_FACTOR};
+use crate::aeolian::ResponseError;
 use crate::fem::impedance::{frequency_grid, lab_impedance, ImpedancePoint};
 use crate::fem::mesh::MeshSpec;
 use crate::fem::modes::{span_modes, ModalSolution, ModeRange};
@@ -50,23 +51,33 @@ pub enum OperationError {
     Input(#[from] InputError),
     /// The computation itself failed: a defect or a numerical breakdown.
     #[error("computation failed: {0}")]
-    Compute(FemError),
+    Compute(ComputeFailure),
     /// Stopped on request.
     #[error("cancelled")]
     Cancelled,
 }
 
+/// What failed inside a computation.
+#[derive(Debug, thiserror::Error)]
+pub enum ComputeFailure {
+    #[error(transparent)]
+    Response(#[from] ResponseError),
+    #[error("{0}")]
+    Search(String),
+}
+
 impl OperationError {
-    /// A physics error caused by what the user asked for becomes a field error.
-    fn from_fem(e: FemError, path: &str) -> Self {
-        match e {
-            FemError::MeshTooLarge { .. } | FemError::SingularDamper { .. } => {
-                OperationError::Input(InputError::Invalid(vec![FieldError::new(
-                    path,
-                    e.to_string(),
-                )]))
-            }
-            other => OperationError::Compute(other),
+    /// A physics error caused by what the user asked for becomes a field
+    /// error at `path`; anything else is a failed computation.
+    fn from_fem(e: impl Into<ResponseError>, path: &str) -> Self {
+        match e.into() {
+            ResponseError::Fem(
+                e @ (FemError::MeshTooLarge { .. } | FemError::SingularDamper { .. }),
+            ) => OperationError::Input(InputError::Invalid(vec![FieldError::new(
+                path,
+                e.to_string(),
+            )])),
+            other => OperationError::Compute(ComputeFailure::Response(other)),
         }
     }
 }
@@ -394,12 +405,12 @@ impl PreparedResponse {
                     "fast model: uniform loops over the span, end regions exact with semi-infinite terminations, {} frequencies across the band",
                     self.case.response_points
                 ));
-                let fem = |e| OperationError::from_fem(e, "wind.speed_m_s");
-                let model = FastModel::new(span, &self.mesh).map_err(fem)?;
+                let model = FastModel::new(span, &self.mesh)
+                    .map_err(|e| OperationError::from_fem(e, "wind.speed_m_s"))?;
                 let grid = band_grid(&self.settings, self.case.response_points);
                 let response = model
                     .response(&self.settings, &grid, &self.numbers)
-                    .map_err(fem)?;
+                    .map_err(|e| OperationError::from_fem(e, "wind.speed_m_s"))?;
                 Ok(ModelResponse {
                     response,
                     dofs: model.dofs(),
@@ -564,7 +575,8 @@ impl PreparedOptimisation {
         let result =
             crate::optimise::optimise(self.problem, cancel, on_progress).map_err(|e| match e {
                 EvalError::Cancelled => OperationError::Cancelled,
-                EvalError::Fem(f) => OperationError::from_fem(f, "search"),
+                EvalError::Response(f) => OperationError::from_fem(f, "search"),
+                EvalError::Search(s) => OperationError::Compute(ComputeFailure::Search(s)),
             })?;
         assumptions.extend(result.notes.iter().cloned());
         Ok(OptimiseOutput {

@@ -8,9 +8,10 @@
 //! costs one small solve per end per frequency.
 
 use super::balance::{solve_balance, Loops};
-use super::end_model::{EndModel, EndResponse};
 use super::response::{ClampEvaluator, DamperAmplitudes, ResonanceReport, SpanResponse};
 use super::settings::AeolianSettings;
+use super::ResponseError;
+use crate::fem::end_model::{EndModel, EndResponse};
 use crate::fem::mesh::MeshSpec;
 use crate::fem::FemError;
 use crate::model::{End, Span, Support};
@@ -95,7 +96,7 @@ impl FastModel {
         settings: &AeolianSettings,
         frequencies_hz: &[f64],
         damper_numbers: &[usize],
-    ) -> Result<SpanResponse, FemError> {
+    ) -> Result<SpanResponse, ResponseError> {
         let span = &self.span;
         let evaluator = ClampEvaluator::new(settings, span.tension_n, span.conductor.ei_min_nm2)?;
         let lengths = [span.length_m];

@@ -5,7 +5,6 @@
 //! live in `fem`, and the energy balance combines these laws loop by loop.
 
 pub mod balance;
-pub mod end_model;
 pub mod fast;
 pub mod fatigue;
 pub mod life;
@@ -42,6 +41,17 @@ pub enum AeolianError {
     },
     #[error("tabulated wind power curve `{id}` is invalid: {reason}")]
     InvalidTable { id: String, reason: String },
+}
+
+/// Why a response over the band gave no answer: the structural model failed,
+/// or a law refused its inputs (neither can come from a validated case
+/// without a defect; the kinds stay apart so the caller can say which).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ResponseError {
+    #[error(transparent)]
+    Fem(#[from] crate::fem::FemError),
+    #[error(transparent)]
+    Law(#[from] AeolianError),
 }
 
 /// Checks that `value` is finite and strictly positive.

@@ -9,6 +9,7 @@ use super::response::{
     ClampEvaluator, DamperAmplitudes, ResonanceReport, ResonanceResult, SpanResponse,
 };
 use super::settings::{AeolianSettings, CONDUCTOR_SHAPE_LOSS_FACTOR};
+use super::ResponseError;
 use crate::fem::assembly::System;
 use crate::fem::beam::shape;
 use crate::fem::damper::{counterweight_displacements, dissipated_power_w};
@@ -32,7 +33,7 @@ pub fn full_response(
     settings: &AeolianSettings,
     mesh: &MeshSpec,
     damper_numbers: &[usize],
-) -> Result<SpanResponse, FemError> {
+) -> Result<SpanResponse, ResponseError> {
     full_response_with_system(span, settings, mesh, damper_numbers).map(|(r, _)| r)
 }
 
@@ -43,7 +44,7 @@ pub(crate) fn full_response_with_system(
     settings: &AeolianSettings,
     mesh: &MeshSpec,
     damper_numbers: &[usize],
-) -> Result<(SpanResponse, ModalSolution), FemError> {
+) -> Result<(SpanResponse, ModalSolution), ResponseError> {
     let [f_lo, f_hi] = settings.band_hz();
     let solution = span_modes(
         span,
@@ -54,7 +55,7 @@ pub(crate) fn full_response_with_system(
         mesh,
     )?;
     let evaluator = ClampEvaluator::new(settings, span.tension_n, span.conductor.ei_min_nm2)?;
-    let results: Result<Vec<ResonanceResult>, FemError> = solution
+    let results: Result<Vec<ResonanceResult>, ResponseError> = solution
         .modes
         .par_iter()
         .map(|mode| {
@@ -265,7 +266,7 @@ fn resonance(
     settings: &AeolianSettings,
     evaluator: &ClampEvaluator,
     damper_numbers: &[usize],
-) -> Result<ResonanceResult, FemError> {
+) -> Result<ResonanceResult, ResponseError> {
     let f = mode.frequency_hz;
     let omega = 2.0 * PI * f;
     let q = forced_response(system, mode)?;

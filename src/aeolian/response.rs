@@ -8,7 +8,7 @@
 use super::balance::{Balance, BalanceStatus, Powers};
 use super::settings::AeolianSettings;
 use super::strain::{ps_factor_pa_per_m, BendingStrain};
-use crate::fem::FemError;
+use super::AeolianError;
 use crate::model::standards::BENDING_POINT_M;
 use crate::model::End;
 use serde::{Serialize, Serializer};
@@ -166,15 +166,14 @@ impl ClampEvaluator {
         settings: &AeolianSettings,
         tension_n: f64,
         ei_min_nm2: f64,
-    ) -> Result<Self, FemError> {
+    ) -> Result<Self, AeolianError> {
         let k = ps_factor_pa_per_m(
             tension_n,
             ei_min_nm2,
             settings.strand_diameter_m,
             settings.strand_modulus_pa,
             BENDING_POINT_M,
-        )
-        .map_err(|e| FemError::Invalid(e.to_string()))?;
+        )?;
         Ok(ClampEvaluator {
             ps_factor_pa_per_m: k,
             settings: settings.clone(),

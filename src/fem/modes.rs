@@ -99,7 +99,5 @@ pub fn span_modes(
         }
         spec.top_frequency_hz = 1.25 * highest;
     }
-    Err(FemError::Invalid(
-        "the mesh did not settle: modes kept exceeding the mesh's top frequency".into(),
-    ))
+    Err(FemError::MeshDidNotSettle)
 }

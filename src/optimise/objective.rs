@@ -8,8 +8,8 @@ use super::space::{place_slots, Slot};
 use crate::aeolian::fast::{band_grid, FastModel};
 use crate::aeolian::resonance::full_response;
 use crate::aeolian::settings::AeolianSettings;
+use crate::aeolian::ResponseError;
 use crate::fem::mesh::MeshSpec;
-use crate::fem::FemError;
 use crate::model::Span;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -29,8 +29,12 @@ pub struct ScenarioModel {
 pub enum EvalError {
     #[error("cancelled")]
     Cancelled,
+    /// The response model failed on a design.
     #[error("{0}")]
-    Fem(#[from] FemError),
+    Response(#[from] ResponseError),
+    /// The global search itself failed (argmin's error, in its words).
+    #[error("the search failed: {0}")]
+    Search(String),
 }
 
 pub(crate) struct Objective<'a> {
@@ -91,7 +95,7 @@ impl<'a> Objective<'a> {
             return Err(EvalError::Cancelled);
         }
         let placed = place_slots(&self.span, slots);
-        let per_scenario: Result<Vec<Vec<f64>>, FemError> = self
+        let per_scenario: Result<Vec<Vec<f64>>, ResponseError> = self
             .scenarios
             .par_iter()
             .map(|sc| {
@@ -148,11 +152,9 @@ impl<'a> Objective<'a> {
         for sc in &self.scenarios {
             let mut span = placed.clone();
             span.tension_n = sc.tension_n;
-            let r = FastModel::new(&span, &self.mesh)?.response(
-                &sc.settings,
-                &band_grid(&sc.settings, points),
-                &[],
-            )?;
+            let r = FastModel::new(&span, &self.mesh)
+                .map_err(ResponseError::from)?
+                .response(&sc.settings, &band_grid(&sc.settings, points), &[])?;
             worst = worst.max(r.worst_ratio());
         }
         Ok(worst)

@@ -35,7 +35,10 @@ impl CostFunction for SwarmProblem<'_, '_> {
             }
             .into()),
             // A design the physics cannot evaluate is simply a bad one.
-            Err(EvalError::Fem(_)) => Ok(f64::MAX),
+            Err(EvalError::Response(_)) => Ok(f64::MAX),
+            Err(EvalError::Search(text)) => {
+                Err(argmin::core::ArgminError::ConditionViolated { text }.into())
+            }
         }
     }
 }
@@ -61,21 +64,13 @@ pub(crate) fn global_search(
     if objective.cancel.is_cancelled() {
         return Err(EvalError::Cancelled);
     }
-    let result = result.map_err(|e| {
-        EvalError::Fem(crate::fem::FemError::Invalid(format!(
-            "particle swarm: {e}"
-        )))
-    })?;
+    let result = result.map_err(|e| EvalError::Search(format!("particle swarm: {e}")))?;
     let best = result
         .state()
         .best_individual
         .as_ref()
         .map(|p| (p.position.clone(), p.cost))
-        .ok_or_else(|| {
-            EvalError::Fem(crate::fem::FemError::Invalid(
-                "particle swarm returned no particle".into(),
-            ))
-        })?;
+        .ok_or_else(|| EvalError::Search("particle swarm returned no particle".into()))?;
     let mut population: Vec<(Vec<f64>, f64)> = result
         .state()
         .population

@@ -8,11 +8,11 @@ use crate::common::{arm, place, span};
 use nalgebra::Matrix2;
 use num_complex::Complex64;
 use std::f64::consts::PI;
-use stockbridge::aeolian::end_model::{
+use stockbridge::fem::assembly::{assemble_with_ends, System};
+use stockbridge::fem::end_model::{
     semi_infinite_dynamic_stiffness, semi_infinite_dynamic_stiffness_lossy, wave_energy_flux_w,
     EndModel, EndResponse,
 };
-use stockbridge::fem::assembly::{assemble_with_ends, System};
 use stockbridge::fem::mesh::{Mesh, MeshSpec};
 use stockbridge::fem::waves::wavenumbers;
 use stockbridge::linalg::skyline::{combine, LdlFactor, SkylineMatrix};

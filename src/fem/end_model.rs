@@ -5,11 +5,11 @@
 //! it gives the end's reflection R and every clamp field per unit amplitude at
 //! the cost of one small complex solve, continuous in frequency.
 
-use crate::fem::assembly::{assemble_with_ends, System};
-use crate::fem::damper::{counterweight_displacements, dissipated_power_w};
-use crate::fem::mesh::{build_mesh, MeshSpec};
-use crate::fem::waves::{loop_length_m, wavenumbers};
-use crate::fem::FemError;
+use super::assembly::{assemble_with_ends, System};
+use super::damper::{counterweight_displacements, dissipated_power_w};
+use super::mesh::{build_mesh, MeshSpec};
+use super::waves::{loop_length_m, wavenumbers};
+use super::FemError;
 use crate::linalg::skyline::{combine, LdlFactor};
 use crate::model::standards::BENDING_POINT_M;
 use crate::model::{End, PlacedDamper, Span};
@@ -208,14 +208,10 @@ impl EndModel {
             .dampers
             .iter()
             .enumerate()
-            .filter(|(_, d)| (d.x_m <= 0.5 * l) == (end == End::A))
-            .map(|(i, d)| {
-                let mut d = d.clone();
-                if end == End::B {
-                    d.x_m = l - d.x_m;
-                    d.arm_sign = [-d.arm_sign[0], -d.arm_sign[1]];
-                }
-                (i, d)
+            .filter(|(_, d)| End::owning(d.x_m, l) == end)
+            .map(|(i, d)| match end {
+                End::A => (i, d.clone()),
+                End::B => (i, d.mirrored(l)),
             })
             .collect();
         picked.sort_by(|a, b| a.1.x_m.total_cmp(&b.1.x_m));
