@@ -130,16 +130,10 @@ pub(crate) fn solve_balance(
         self_damping_unit,
     };
     let eval = |s: f64| sums.at(s);
-    // Bracket from above: start at an antinode of one diameter and grow until
-    // dissipation wins (it always does: the wind input is bounded, dissipation is not).
-    let mut hi = settings.diameter_m / y_ref;
-    let mut f_hi = net(&eval(hi).0);
-    let mut grow = 0;
-    while f_hi > 0.0 {
-        hi *= 2.0;
-        f_hi = net(&eval(hi).0);
-        grow += 1;
-        if grow > 200 {
+    let net_at = |s: f64| net(&eval(s).0);
+    let (hi, f_hi) = match bracket_above(&net_at, settings.diameter_m / y_ref) {
+        Ok(bracket) => bracket,
+        Err(hi) => {
             let (powers, _) = eval(hi);
             return Balance {
                 scale: hi,
@@ -147,28 +141,70 @@ pub(crate) fn solve_balance(
                 powers,
             };
         }
-    }
-    // Scan down for the largest s with wind winning; f_hi follows the last
-    // losing point, so [next, lo] brackets the root at the break.
+    };
     let floor = 1e-7 * settings.diameter_m / y_ref;
-    let mut lo = hi;
-    let f_lo;
+    let Some(bracket) = scan_down(&net_at, hi, f_hi, floor) else {
+        return zero;
+    };
+    let s = illinois_in_ln(&net_at, bracket);
+    let (powers, limited) = eval(s);
+    Balance {
+        scale: s,
+        status: if limited {
+            BalanceStatus::WindLimited
+        } else {
+            BalanceStatus::Converged
+        },
+        powers,
+    }
+}
+
+/// A scale where dissipation wins, with its net power: from an antinode of
+/// one diameter, doubled until dissipation wins (it always does: the wind
+/// input is bounded, dissipation is not). Err with the last scale tried if
+/// 200 doublings never get there (the wind-limited case).
+fn bracket_above(net_at: &impl Fn(f64) -> f64, start: f64) -> Result<(f64, f64), f64> {
+    let mut hi = start;
+    let mut f_hi = net_at(hi);
+    let mut grow = 0;
+    while f_hi > 0.0 {
+        hi *= 2.0;
+        f_hi = net_at(hi);
+        grow += 1;
+        if grow > 200 {
+            return Err(hi);
+        }
+    }
+    Ok((hi, f_hi))
+}
+
+/// A sign change [lo, hi] bracketing the largest root: scan down by halves
+/// for the largest scale with wind winning; the upper end follows the last
+/// losing point. None when wind never wins above `floor`.
+fn scan_down(
+    net_at: &impl Fn(f64) -> f64,
+    hi: f64,
+    f_hi: f64,
+    floor: f64,
+) -> Option<[(f64, f64); 2]> {
+    let (mut lo, mut f_hi) = (hi, f_hi);
     loop {
         let next = lo * 0.5;
         if next < floor {
-            return zero;
+            return None;
         }
-        let f_next = net(&eval(next).0);
+        let f_next = net_at(next);
         if f_next > 0.0 {
-            hi = lo;
-            lo = next;
-            f_lo = f_next;
-            break;
+            return Some([(next, f_next), (lo, f_hi)]);
         }
         lo = next;
         f_hi = f_next;
     }
-    // Illinois (modified regula falsi) in ln s on the sign change [lo, hi].
+}
+
+/// The root in the bracket [(lo, f_lo), (hi, f_hi)] by Illinois (modified
+/// regula falsi) in ln s, to 1e-12 in ln s.
+fn illinois_in_ln(net_at: &impl Fn(f64) -> f64, [(lo, f_lo), (hi, f_hi)]: [(f64, f64); 2]) -> f64 {
     let (mut a, mut b) = (lo.ln(), hi.ln());
     let (mut fa, mut fb) = (f_lo, f_hi);
     let mut side = 0;
@@ -186,7 +222,7 @@ pub(crate) fn solve_balance(
         } else {
             0.5 * (a + b)
         };
-        let fc = net(&eval(c.exp()).0);
+        let fc = net_at(c.exp());
         if fc == 0.0 {
             a = c;
             b = c;
@@ -208,15 +244,5 @@ pub(crate) fn solve_balance(
             side = 1;
         }
     }
-    let s = (0.5 * (a + b)).exp();
-    let (powers, limited) = eval(s);
-    Balance {
-        scale: s,
-        status: if limited {
-            BalanceStatus::WindLimited
-        } else {
-            BalanceStatus::Converged
-        },
-        powers,
-    }
+    (0.5 * (a + b)).exp()
 }

@@ -54,8 +54,23 @@ fn resolve_damper_data(
     p: &mut Resolver,
 ) -> Option<Damper> {
     let before = p.error_count();
-    let f = |name: &str| join(path, name);
+    let [clamp_height_m, clamp_inertia_kg_m2] = clamp(d, path, label, p);
+    let arms = arms(&d.arms, &join(path, "arms"), label, p);
+    if p.error_count() != before {
+        return None;
+    }
+    Some(Damper {
+        id: d.id.clone(),
+        clamp_height_m,
+        clamp_mass_kg: d.clamp_mass_kg,
+        clamp_inertia_kg_m2,
+        arms: arms?,
+    })
+}
 
+/// The clamp's height and rotary inertia (defaulted when null) and mass.
+fn clamp(d: &DamperData, path: &str, label: &str, p: &mut Resolver) -> [f64; 2] {
+    let f = |name: &str| join(path, name);
     let clamp_height_m = match d.clamp_height_m {
         Some(h) => {
             p.non_negative(&f("clamp_height_m"), h);
@@ -82,26 +97,28 @@ fn resolve_damper_data(
             DEFAULT_CLAMP_INERTIA_KG_M2
         }
     };
+    [clamp_height_m, clamp_inertia_kg_m2]
+}
 
-    let arms_path = f("arms");
-    if d.arms.len() != 2 {
+/// Exactly two arms with different names, each checked; null loss factors
+/// and centre-of-gravity offsets defaulted (one assumption per kind).
+fn arms(given: &[ArmData], arms_path: &str, label: &str, p: &mut Resolver) -> Option<[Arm; 2]> {
+    if given.len() != 2 {
         p.push(
-            arms_path.clone(),
+            arms_path,
             format!(
                 "a Stockbridge damper has exactly two arms, got {}",
-                d.arms.len()
+                given.len()
             ),
         );
     }
     let mut defaulted_loss = Vec::new();
     let mut defaulted_cg = Vec::new();
-    let arms: Vec<Arm> = d
-        .arms
+    let arms: Vec<Arm> = given
         .iter()
         .enumerate()
         .map(|(i, a)| {
-            let ap = index(&arms_path, i);
-            check_arm(a, &ap, p);
+            check_arm(a, &index(arms_path, i), p);
             let loss_factor = a.loss_factor.unwrap_or_else(|| {
                 defaulted_loss.push(a.name.clone());
                 DEFAULT_LOSS_FACTOR
@@ -124,7 +141,7 @@ fn resolve_damper_data(
         .collect();
     if arms.len() == 2 && arms[0].name == arms[1].name {
         p.push(
-            join(&index(&arms_path, 1), "name"),
+            join(&index(arms_path, 1), "name"),
             format!(
                 "both arms are named \"{}\": names must differ so outer_arm can pick one",
                 arms[0].name
@@ -145,17 +162,7 @@ fn resolve_damper_data(
             quoted(&defaulted_cg)
         ));
     }
-    if p.error_count() != before {
-        return None;
-    }
-    let arms: [Arm; 2] = arms.try_into().ok()?;
-    Some(Damper {
-        id: d.id.clone(),
-        clamp_height_m,
-        clamp_mass_kg: d.clamp_mass_kg,
-        clamp_inertia_kg_m2,
-        arms,
-    })
+    arms.try_into().ok()
 }
 
 fn check_arm(a: &ArmData, path: &str, p: &mut Resolver) {
