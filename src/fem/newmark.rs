@@ -7,9 +7,9 @@ use super::FemError;
 use crate::linalg::skyline::{combine, LdlFactor, SkylineMatrix};
 
 /// Newmark's β (average acceleration).
-pub const BETA: f64 = 0.25;
+pub(crate) const BETA: f64 = 0.25;
 /// Newmark's γ (no numerical damping).
-pub const GAMMA: f64 = 0.5;
+pub(crate) const GAMMA: f64 = 0.5;
 
 /// Displacement, velocity and acceleration over the global DOFs at one time.
 #[derive(Debug, Clone, PartialEq)]
@@ -32,7 +32,7 @@ impl State {
     }
 
     /// Number of DOFs.
-    pub fn n(&self) -> usize {
+    pub(crate) fn n(&self) -> usize {
         self.displacement.len()
     }
 }
@@ -98,13 +98,8 @@ impl<'a> Newmark<'a> {
         })
     }
 
-    /// The time step Δt.
-    pub fn time_step(&self) -> f64 {
-        self.dt
-    }
-
     /// Number of DOFs.
-    pub fn n(&self) -> usize {
+    pub(crate) fn n(&self) -> usize {
         self.k.n()
     }
 
@@ -114,7 +109,12 @@ impl<'a> Newmark<'a> {
     ///
     /// # Panics
     /// If the state or `f0` does not have `n()` entries.
-    pub fn initial_acceleration(&self, state: &mut State, f0: &[f64]) -> Result<(), FemError> {
+    #[cfg(test)]
+    pub(crate) fn initial_acceleration(
+        &self,
+        state: &mut State,
+        f0: &[f64],
+    ) -> Result<(), FemError> {
         let n = self.n();
         assert_eq!(state.n(), n, "state has the wrong length");
         assert_eq!(f0.len(), n, "load has the wrong length");
@@ -137,43 +137,24 @@ impl<'a> Newmark<'a> {
     ///
     /// # Panics
     /// If the state or `f_next` does not have `n()` entries.
-    pub fn step(&mut self, state: &mut State, f_next: &[f64]) {
+    pub(crate) fn step(&mut self, state: &mut State, f_next: &[f64]) {
         let n = self.n();
         assert_eq!(state.n(), n, "state has the wrong length");
         assert_eq!(f_next.len(), n, "load has the wrong length");
-        let dt = self.dt;
-        let a0 = 1.0 / (BETA * dt * dt);
-        let a1 = GAMMA / (BETA * dt);
-        let a2 = 1.0 / (BETA * dt);
-        let a3 = 0.5 / BETA - 1.0;
-        let a4 = GAMMA / BETA - 1.0;
-        let a5 = 0.5 * dt * (GAMMA / BETA - 2.0);
-        let (u, v, a) = (
-            &mut state.displacement,
-            &mut state.velocity,
-            &mut state.acceleration,
-        );
-        // rhs = F + M(a0 u + a2 v + a3 a) + C(a1 u + a4 v + a5 a).
-        for (((w, &ui), &vi), &ai) in self
-            .work
-            .iter_mut()
-            .zip(u.iter())
-            .zip(v.iter())
-            .zip(a.iter())
-        {
-            *w = a0 * ui + a2 * vi + a3 * ai;
-        }
+        let coefficients = Coefficients::new(self.dt);
+        self.effective_load(&coefficients, state, f_next);
+        self.effective.solve_in_place(&mut self.rhs);
+        coefficients.correct(state, &self.rhs);
+        state.time_s += self.dt;
+    }
+
+    /// rhs = F + M(a0 u + a2 v + a3 a) + C(a1 u + a4 v + a5 a), the load of
+    /// the effective matrix.
+    fn effective_load(&mut self, co: &Coefficients, state: &State, f_next: &[f64]) {
+        weighted_state(&mut self.work, state, [co.a0, co.a2, co.a3]);
         self.m.mul_vec_into(&self.work, &mut self.rhs);
         if let Some(c) = self.c {
-            for (((w, &ui), &vi), &ai) in self
-                .work
-                .iter_mut()
-                .zip(u.iter())
-                .zip(v.iter())
-                .zip(a.iter())
-            {
-                *w = a1 * ui + a4 * vi + a5 * ai;
-            }
+            weighted_state(&mut self.work, state, [co.a1, co.a4, co.a5]);
             c.mul_vec_into(&self.work, &mut self.cv);
             for (r, &x) in self.rhs.iter_mut().zip(&self.cv) {
                 *r += x;
@@ -182,20 +163,6 @@ impl<'a> Newmark<'a> {
         for (r, &f) in self.rhs.iter_mut().zip(f_next) {
             *r += f;
         }
-        self.effective.solve_in_place(&mut self.rhs);
-        // a' = a0 (u' − u) − a2 v − a3 a;  v' = v + Δt((1 − γ) a + γ a').
-        for (((ui, vi), ai), &un) in u
-            .iter_mut()
-            .zip(v.iter_mut())
-            .zip(a.iter_mut())
-            .zip(&self.rhs)
-        {
-            let an = a0 * (un - *ui) - a2 * *vi - a3 * *ai;
-            *vi += dt * ((1.0 - GAMMA) * *ai + GAMMA * an);
-            *ai = an;
-            *ui = un;
-        }
-        state.time_s += dt;
     }
 
     /// Runs `steps` steps. `load(t, f)` writes the load at time t into f (zeroed
@@ -241,6 +208,61 @@ impl<'a> Newmark<'a> {
     }
 }
 
+/// The coefficients of one Newmark step of length Δt.
+struct Coefficients {
+    dt: f64,
+    a0: f64,
+    a1: f64,
+    a2: f64,
+    a3: f64,
+    a4: f64,
+    a5: f64,
+}
+
+impl Coefficients {
+    fn new(dt: f64) -> Self {
+        Self {
+            dt,
+            a0: 1.0 / (BETA * dt * dt),
+            a1: GAMMA / (BETA * dt),
+            a2: 1.0 / (BETA * dt),
+            a3: 0.5 / BETA - 1.0,
+            a4: GAMMA / BETA - 1.0,
+            a5: 0.5 * dt * (GAMMA / BETA - 2.0),
+        }
+    }
+
+    /// The state at the new time from its displacement `u_next`:
+    /// a' = a0 (u' − u) − a2 v − a3 a;  v' = v + Δt((1 − γ) a + γ a').
+    fn correct(&self, state: &mut State, u_next: &[f64]) {
+        let (a0, a2, a3, dt) = (self.a0, self.a2, self.a3, self.dt);
+        for (((ui, vi), ai), &un) in state
+            .displacement
+            .iter_mut()
+            .zip(state.velocity.iter_mut())
+            .zip(state.acceleration.iter_mut())
+            .zip(u_next)
+        {
+            let an = a0 * (un - *ui) - a2 * *vi - a3 * *ai;
+            *vi += dt * ((1.0 - GAMMA) * *ai + GAMMA * an);
+            *ai = an;
+            *ui = un;
+        }
+    }
+}
+
+/// out = p u + q v + r a over the DOFs, for [p, q, r].
+fn weighted_state(out: &mut [f64], state: &State, [p, q, r]: [f64; 3]) {
+    for (((w, &ui), &vi), &ai) in out
+        .iter_mut()
+        .zip(&state.displacement)
+        .zip(&state.velocity)
+        .zip(&state.acceleration)
+    {
+        *w = p * ui + q * vi + r * ai;
+    }
+}
+
 /// The load F(t) = F₀ sin(ωt) for [`Newmark::run`].
 pub fn sine_load(amplitude: &[f64], omega_rad_s: f64) -> impl FnMut(f64, &mut [f64]) + '_ {
     move |t, f| {
@@ -262,15 +284,17 @@ pub fn discrete_frequency(omega_rad_s: f64, dt_s: f64) -> f64 {
 mod tests {
     use super::*;
 
+    /// The 1 × 1 matrix [v].
+    fn one(v: f64) -> SkylineMatrix<f64> {
+        let mut a = SkylineMatrix::<f64>::from_profile(vec![0]).unwrap();
+        a.add(0, 0, v);
+        a
+    }
+
     /// One DOF, m ü + k u = 0 from u₀ = 1: the amplitude is kept (no numerical
     /// damping) and the phase follows the discrete frequency exactly.
     #[test]
     fn single_dof_free_vibration_keeps_amplitude_and_discrete_period() {
-        let one = |v: f64| {
-            let mut a = SkylineMatrix::<f64>::from_profile(vec![0]).unwrap();
-            a.add(0, 0, v);
-            a
-        };
         let (k, m, c) = (one(400.0), one(1.0), one(0.0));
         let dt = 0.01;
         let mut nm = Newmark::new(&k, &c, &m, dt).unwrap();
@@ -288,11 +312,6 @@ mod tests {
     /// with ω̃ = (2/Δt) tan(ωΔt/2), the trapezoidal rule's frequency warp.
     #[test]
     fn single_dof_forced_steady_state_matches_warped_transfer_function() {
-        let one = |v: f64| {
-            let mut a = SkylineMatrix::<f64>::from_profile(vec![0]).unwrap();
-            a.add(0, 0, v);
-            a
-        };
         let (k, m, c) = (one(400.0), one(1.0), one(2.0));
         let (omega, dt) = (19.0, 0.02);
         let mut nm = Newmark::new(&k, &c, &m, dt).unwrap();
@@ -309,8 +328,7 @@ mod tests {
 
     #[test]
     fn rejects_a_bad_time_step() {
-        let mut a = SkylineMatrix::<f64>::from_profile(vec![0]).unwrap();
-        a.add(0, 0, 1.0);
+        let a = one(1.0);
         assert!(Newmark::new(&a, &a, &a, 0.0).is_err());
         assert!(Newmark::new(&a, &a, &a, f64::NAN).is_err());
     }

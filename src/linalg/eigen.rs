@@ -7,9 +7,11 @@
 //!
 //! Factorisation and solve sweeps over a narrow profile are bound by the
 //! latency of their recurrences, so the refinement advances four modes at
-//! once, one shift per lane, in a single sweep (`ShiftLanes`).
+//! once, one shift per lane, in a single sweep (an `LdlFactor` over `Lanes`).
 
-use super::skyline::{LdlFactor, LinalgError, ShiftLanes, SkylineMatrix};
+use super::skyline::{check_same_profile, LdlFactor, LinalgError, SkylineMatrix};
+use super::splitmix::SplitMix64;
+use super::Lanes;
 use nalgebra::{DMatrix, SymmetricEigen};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -51,7 +53,7 @@ const NUDGE_TRIES: usize = 8;
 /// Number of eigenvalues strictly below `sigma`: the negative pivots of the LDLᵀ
 /// factorisation of K − σM (Sylvester). On an exact zero pivot σ is nudged
 /// down by a tiny relative amount, which keeps an eigenvalue at σ uncounted.
-pub fn count_below(
+pub(crate) fn count_below(
     k: &SkylineMatrix<f64>,
     m: &SkylineMatrix<f64>,
     sigma: f64,
@@ -65,7 +67,7 @@ pub fn count_below(
 
 /// All eigenpairs with `lo <= lambda < hi`, ascending (as counted by Sturm
 /// sequences at `lo` and `hi`). An empty interval gives an empty list.
-pub fn eigenpairs_in_interval(
+pub(crate) fn eigenpairs_in_interval(
     k: &SkylineMatrix<f64>,
     m: &SkylineMatrix<f64>,
     lo: f64,
@@ -108,53 +110,8 @@ pub fn lowest_eigenpairs(
             found: 0,
         });
     }
-    // Lower bound: 0 for K positive semi-definite, unless rounding makes some
-    // eigenvalue slightly negative.
-    let (mut lo, mut c_lo) = solver.count(0.0)?;
-    let mut step = solver.typical * 1e-6;
-    while c_lo > 0 {
-        if step.is_nan() || step >= f64::MAX / 16.0 {
-            return Err(LinalgError::NotConverged {
-                lambda: -step,
-                residual: f64::NAN,
-            });
-        }
-        (lo, c_lo) = solver.count(-step)?;
-        step *= 16.0;
-    }
-    // Upper bound: the smallest K_ii / M_ii bounds λ_min from above; grow from there.
-    let mut hi = (0..solver.n)
-        .filter(|&j| m.diag(j) > 0.0)
-        .map(|j| k.diag(j) / m.diag(j))
-        .filter(|r| *r > 0.0 && r.is_finite())
-        .fold(f64::INFINITY, f64::min);
-    if !hi.is_finite() {
-        hi = solver.typical;
-    }
-    hi = hi.max(lo.abs() * 2.0);
-    let mut c_hi;
-    let mut steps = 0;
-    loop {
-        (hi, c_hi) = solver.count(hi)?;
-        if c_hi >= count {
-            break;
-        }
-        steps += 1;
-        if steps > 80 || hi.is_nan() || hi >= f64::MAX / 64.0 {
-            return Err(LinalgError::TooFewEigenvalues {
-                requested: count,
-                found: c_hi,
-            });
-        }
-        // Extrapolate as if λ grew like the square of its index (a string),
-        // between a doubling and a factor 64.
-        let guess = if c_hi == 0 {
-            4.0
-        } else {
-            1.1 * (count as f64 / c_hi as f64).powi(2)
-        };
-        hi *= guess.clamp(2.0, 64.0);
-    }
+    let (lo, c_lo) = solver.lower_bound()?;
+    let (hi, c_hi) = solver.upper_bound(count, lo)?;
     solver.width_floor = width_floor(lo, hi);
     solver.limit = count;
     let mut pairs = solver.solve(Node {
@@ -201,17 +158,8 @@ fn norm(a: &[f64]) -> f64 {
 
 /// Deterministic pseudo-random start vector in [-1, 1)ⁿ (splitmix64).
 fn start_vector(n: usize, seed: u64) -> Vec<f64> {
-    let mut state = seed.wrapping_mul(0xD1B5_4A32_D192_ED03) ^ 0x5DEE_CE66_D1CE_4E5B;
-    (0..n)
-        .map(|_| {
-            state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = state;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            z ^= z >> 31;
-            (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-        })
-        .collect()
+    let mut rng = SplitMix64(seed.wrapping_mul(0xD1B5_4A32_D192_ED03) ^ 0x5DEE_CE66_D1CE_4E5B);
+    (0..n).map(|_| rng.uniform()).collect()
 }
 
 /// Makes the first component of (nearly) largest modulus positive.
@@ -256,6 +204,141 @@ struct LaneJob {
     passes: usize,
 }
 
+/// Takes the shifts of the lanes with a job (the others copy the first one's),
+/// and which lanes those are; None when no lane has a job.
+fn lane_shifts(lanes: &[Option<LaneJob>; LANES]) -> Option<([f64; LANES], [bool; LANES])> {
+    let first = lanes.iter().flatten().next()?;
+    let mut shifts = [first.shift; LANES];
+    let mut active = [false; LANES];
+    for (l, job) in lanes.iter().enumerate() {
+        if let Some(job) = job {
+            shifts[l] = job.shift;
+            active[l] = true;
+        }
+    }
+    Some((shifts, active))
+}
+
+/// Records the shifts actually used (after nudges) and narrows each job's
+/// isolating interval with the Sturm count of its lane.
+fn narrow_lanes(
+    lanes: &mut [Option<LaneJob>; LANES],
+    shifts: &[f64; LANES],
+    negative: &[usize; LANES],
+) {
+    for (l, job) in lanes.iter_mut().enumerate() {
+        if let Some(job) = job {
+            job.shift = shifts[l];
+            narrow(negative[l], job.index, job.shift, &mut job.a, &mut job.b);
+        }
+    }
+}
+
+/// The lanes' vectors in a refinement sweep. Lane l of the right-hand side
+/// b = M x (x the lane's current, M-normalised vector) is kept as
+/// b = scale_b[l] · mb[·][l]; the sweep solves (K − σ_l M) y = b.
+struct Iterates {
+    mb: Vec<Lanes<LANES>>,
+    scale_b: [f64; LANES],
+    y: Vec<Lanes<LANES>>,
+    /// M y, the next sweep's mb.
+    my: Vec<Lanes<LANES>>,
+    /// The next sweep's scale_b: 1/‖y‖_M, or 1 after a restart.
+    scale: [f64; LANES],
+    /// yᵀ M y, and yᵀ mb (b without its scale).
+    ymy: Lanes<LANES>,
+    ymb: Lanes<LANES>,
+    /// One lane's x, and K x.
+    x: Vec<f64>,
+    kx: Vec<f64>,
+}
+
+impl Iterates {
+    fn new(n: usize) -> Self {
+        let zero = Lanes::splat(0.0);
+        Self {
+            mb: vec![zero; n],
+            scale_b: [0.0; LANES],
+            y: vec![zero; n],
+            my: vec![zero; n],
+            scale: [0.0; LANES],
+            ymy: zero,
+            ymb: zero,
+            x: vec![0.0; n],
+            kx: vec![0.0; n],
+        }
+    }
+
+    /// Gives every idle lane the next job from `jobs`, starting from b = `start`.
+    fn take_jobs(
+        &mut self,
+        lanes: &mut [Option<LaneJob>; LANES],
+        jobs: &[Node],
+        next: &AtomicUsize,
+        start: &[f64],
+    ) {
+        for (l, lane) in lanes.iter_mut().enumerate() {
+            if lane.is_some() {
+                continue;
+            }
+            let Some(node) = jobs.get(next.fetch_add(1, Ordering::Relaxed)) else {
+                continue;
+            };
+            for (r, &v) in self.mb.iter_mut().zip(start) {
+                r[l] = v;
+            }
+            self.scale_b[l] = 1.0;
+            *lane = Some(LaneJob {
+                index: node.ca,
+                a: node.a,
+                b: node.b,
+                shift: middle(node.a, node.b),
+                rho_prev: f64::NAN,
+                passes: 0,
+            });
+        }
+    }
+
+    /// y = (K − σ_l M)⁻¹ b in every lane with `ws` factorised at the shifts,
+    /// My, and the products yᵀMy and yᵀb.
+    fn inverse_iteration(&mut self, ws: &LaneFactor, m: &SkylineMatrix<f64>) {
+        let scale_b = Lanes(self.scale_b);
+        for (yi, bi) in self.y.iter_mut().zip(&self.mb) {
+            *yi = *bi * scale_b;
+        }
+        ws.solve_in_place(&mut self.y);
+        m.mul_lanes_into(&self.y, &mut self.my);
+        let (mut ymy, mut ymb) = (Lanes::splat(0.0), Lanes::splat(0.0));
+        for ((&yi, &mi), &bi) in self.y.iter().zip(&self.my).zip(&self.mb) {
+            ymy += yi * mi;
+            ymb += yi * bi;
+        }
+        (self.ymy, self.ymb) = (ymy, ymb);
+        self.scale = [0.0; LANES];
+    }
+
+    /// M y becomes the next right-hand side.
+    fn next_right_hand_sides(&mut self) {
+        std::mem::swap(&mut self.mb, &mut self.my);
+        self.scale_b = self.scale;
+    }
+}
+
+/// A lane's estimated relative residual, its denominator, and the tolerances.
+struct Estimate {
+    residual: f64,
+    den: f64,
+    tol: Tolerances,
+}
+
+/// Ritz vectors x of a block step with K x and M x, and the Ritz values.
+struct Ritz {
+    xs: Vec<Vec<f64>>,
+    kxs: Vec<Vec<f64>>,
+    mxs: Vec<Vec<f64>>,
+    thetas: Vec<f64>,
+}
+
 /// Convergence thresholds that respect the rounding level of the data: with
 /// w = |K|·1 + |λ| |M|·1 (row sums), |x|ᵀ(|K| + |λ||M|)|x| ≤ Σ wᵢ xᵢ² and
 /// ‖(|K| + |λ||M|)|x|‖ ≈ ‖w ∘ x‖.
@@ -271,6 +354,9 @@ fn tolerances(rho: f64, quad: f64, noise: f64, den: f64) -> Tolerances {
     }
 }
 
+/// K − σ_l M factorised at one shift per lane.
+type LaneFactor = LdlFactor<Lanes<LANES>>;
+
 struct Solver<'a> {
     k: &'a SkylineMatrix<f64>,
     m: &'a SkylineMatrix<f64>,
@@ -279,7 +365,7 @@ struct Solver<'a> {
     row_sums: OnceLock<(Vec<f64>, Vec<f64>)>,
     /// Factor storage reused across shifts and threads.
     pool: Mutex<Vec<LdlFactor<f64>>>,
-    lane_pool: Mutex<Vec<ShiftLanes<LANES>>>,
+    lane_pool: Mutex<Vec<LaneFactor>>,
     /// Σ|K_ii| / Σ|M_ii|, the scale of the spectrum.
     typical: f64,
     /// Intervals narrower than this are never split.
@@ -298,15 +384,7 @@ fn give<W>(pool: &Mutex<Vec<W>>, w: W) {
 
 impl<'a> Solver<'a> {
     fn new(k: &'a SkylineMatrix<f64>, m: &'a SkylineMatrix<f64>) -> Result<Self, LinalgError> {
-        if k.n() != m.n() {
-            return Err(LinalgError::DimensionMismatch {
-                expected: k.n(),
-                found: m.n(),
-            });
-        }
-        if !k.same_profile(m) {
-            return Err(LinalgError::ProfileMismatch);
-        }
+        check_same_profile(k.first_rows(), m.first_rows())?;
         let n = k.n();
         let ksum: f64 = (0..n).map(|j| k.diag(j).abs()).sum();
         let msum: f64 = (0..n).map(|j| m.diag(j).abs()).sum();
@@ -349,8 +427,8 @@ impl<'a> Solver<'a> {
         r
     }
 
-    fn with_lanes<R>(&self, f: impl FnOnce(&mut ShiftLanes<LANES>) -> R) -> R {
-        let mut ws = take(&self.lane_pool).unwrap_or_else(|| ShiftLanes::new(self.k));
+    fn with_lanes<R>(&self, f: impl FnOnce(&mut LaneFactor) -> R) -> R {
+        let mut ws = take(&self.lane_pool).unwrap_or_else(|| LaneFactor::workspace(self.k));
         let r = f(&mut ws);
         give(&self.lane_pool, ws);
         r
@@ -386,14 +464,14 @@ impl<'a> Solver<'a> {
     /// lanes that hit a zero or non-finite pivot (inactive lanes are ignored).
     fn factor_lanes(
         &self,
-        ws: &mut ShiftLanes<LANES>,
+        ws: &mut LaneFactor,
         shifts: &mut [f64; LANES],
         active: &[bool; LANES],
     ) -> Result<(), LinalgError> {
         let wanted = *shifts;
         let mut step: [f64; LANES] = std::array::from_fn(|l| self.nudge_step(wanted[l]));
         for attempt in 1.. {
-            let errors = ws.factor(self.k, self.m, shifts);
+            let errors = ws.factor_shifts(self.k, self.m, shifts);
             let mut retry = false;
             for l in 0..LANES {
                 if let (true, Some(e)) = (active[l], &errors[l]) {
@@ -410,6 +488,63 @@ impl<'a> Solver<'a> {
             }
         }
         Ok(())
+    }
+
+    /// A shift with no eigenvalue below it, and its count (zero): 0 for K
+    /// positive semi-definite, unless rounding makes some eigenvalue slightly
+    /// negative.
+    fn lower_bound(&self) -> Result<(f64, usize), LinalgError> {
+        let (mut lo, mut c_lo) = self.count(0.0)?;
+        let mut step = self.typical * 1e-6;
+        while c_lo > 0 {
+            if step.is_nan() || step >= f64::MAX / 16.0 {
+                return Err(LinalgError::NotConverged {
+                    lambda: -step,
+                    residual: f64::NAN,
+                });
+            }
+            (lo, c_lo) = self.count(-step)?;
+            step *= 16.0;
+        }
+        Ok((lo, c_lo))
+    }
+
+    /// A shift above `lo` with at least `count` eigenvalues below it, and its
+    /// count: the smallest K_ii / M_ii bounds λ_min from above; grown from there.
+    fn upper_bound(&self, count: usize, lo: f64) -> Result<(f64, usize), LinalgError> {
+        let (k, m) = (self.k, self.m);
+        let mut hi = (0..self.n)
+            .filter(|&j| m.diag(j) > 0.0)
+            .map(|j| k.diag(j) / m.diag(j))
+            .filter(|r| *r > 0.0 && r.is_finite())
+            .fold(f64::INFINITY, f64::min);
+        if !hi.is_finite() {
+            hi = self.typical;
+        }
+        hi = hi.max(lo.abs() * 2.0);
+        let mut c_hi;
+        let mut steps = 0;
+        loop {
+            (hi, c_hi) = self.count(hi)?;
+            if c_hi >= count {
+                return Ok((hi, c_hi));
+            }
+            steps += 1;
+            if steps > 80 || hi.is_nan() || hi >= f64::MAX / 64.0 {
+                return Err(LinalgError::TooFewEigenvalues {
+                    requested: count,
+                    found: c_hi,
+                });
+            }
+            // Extrapolate as if λ grew like the square of its index (a string),
+            // between a doubling and a factor 64.
+            let guess = if c_hi == 0 {
+                4.0
+            } else {
+                1.1 * (count as f64 / c_hi as f64).powi(2)
+            };
+            hi *= guess.clamp(2.0, 64.0);
+        }
     }
 
     /// (σ used, number of eigenvalues below it).
@@ -531,168 +666,167 @@ impl<'a> Solver<'a> {
         jobs: &[Node],
         next: &AtomicUsize,
     ) -> Result<Vec<EigenPair>, LinalgError> {
-        let n = self.n;
         // Every mode starts from b = M x₀ for one random x₀ (M weights it
         // towards the low modes); the lanes' own shifts tell the modes apart.
-        let start = &self.m.mul_vec(&start_vector(n, 0x5EED));
-        let (row_k, row_m) = self.row_sums();
+        let start = &self.m.mul_vec(&start_vector(self.n, 0x5EED));
         self.with_lanes(|ws| {
-            // Lane l of the right-hand side b = M x (x the lane's current,
-            // M-normalised vector) is kept as b = scale_b[l] · mb[·][l].
-            let mut mb = vec![[0.0; LANES]; n];
-            let mut scale_b = [0.0; LANES];
-            let mut y = vec![[0.0; LANES]; n];
-            let mut my = vec![[0.0; LANES]; n];
-            let mut x = vec![0.0; n];
-            let mut kx = vec![0.0; n];
+            let mut it = Iterates::new(self.n);
             let mut lanes: [Option<LaneJob>; LANES] = std::array::from_fn(|_| None);
             let mut out = Vec::new();
             loop {
-                for (l, lane) in lanes.iter_mut().enumerate() {
-                    if lane.is_some() {
-                        continue;
-                    }
-                    let Some(node) = jobs.get(next.fetch_add(1, Ordering::Relaxed)) else {
-                        continue;
-                    };
-                    for (r, &v) in mb.iter_mut().zip(start) {
-                        r[l] = v;
-                    }
-                    scale_b[l] = 1.0;
-                    *lane = Some(LaneJob {
-                        index: node.ca,
-                        a: node.a,
-                        b: node.b,
-                        shift: middle(node.a, node.b),
-                        rho_prev: f64::NAN,
-                        passes: 0,
-                    });
-                }
-                let Some(first) = lanes.iter().flatten().next() else {
+                it.take_jobs(&mut lanes, jobs, next, start);
+                let Some((mut shifts, active)) = lane_shifts(&lanes) else {
                     break;
                 };
-                let mut shifts = [first.shift; LANES];
-                let mut active = [false; LANES];
-                for (l, job) in lanes.iter().enumerate() {
-                    if let Some(job) = job {
-                        shifts[l] = job.shift;
-                        active[l] = true;
-                    }
-                }
                 self.factor_lanes(ws, &mut shifts, &active)?;
-                let negative = ws.negative_pivots();
-                for (l, job) in lanes.iter_mut().enumerate() {
-                    if let Some(job) = job {
-                        job.shift = shifts[l];
-                        narrow(negative[l], job.index, job.shift, &mut job.a, &mut job.b);
-                    }
-                }
-                for (yi, bi) in y.iter_mut().zip(&mb) {
-                    for l in 0..LANES {
-                        yi[l] = bi[l] * scale_b[l];
-                    }
-                }
-                ws.solve_in_place(&mut y);
-                self.m.mul_lanes_into(&y, &mut my);
-                // ρ(y) = σ + yᵀb / yᵀMy since (K − σM) y = b.
-                let mut ymy = [0.0; LANES];
-                let mut ymb = [0.0; LANES];
-                for ((yi, mi), bi) in y.iter().zip(&my).zip(&mb) {
-                    for l in 0..LANES {
-                        ymy[l] += yi[l] * mi[l];
-                        ymb[l] += yi[l] * bi[l];
-                    }
-                }
-                let mut scale = [0.0; LANES];
+                narrow_lanes(&mut lanes, &shifts, &ws.negative_pivots());
+                it.inverse_iteration(ws, self.m);
                 for (l, lane) in lanes.iter_mut().enumerate() {
                     let Some(job) = lane else {
                         continue;
                     };
-                    job.passes += 1;
-                    if !(ymy[l] > 0.0 && ymy[l].is_finite()) {
-                        // Degenerate iterate: restart from another random vector.
-                        if job.passes >= MAX_PASSES {
-                            return Err(LinalgError::NotConverged {
-                                lambda: job.shift,
-                                residual: f64::NAN,
-                            });
-                        }
-                        let seed = (job.index as u64) ^ ((job.passes as u64) << 40);
-                        self.m.mul_vec_into(&start_vector(n, seed), &mut x);
-                        for (r, &v) in my.iter_mut().zip(&x) {
-                            r[l] = v;
-                        }
-                        scale[l] = 1.0;
-                        job.shift = middle(job.a, job.b);
-                        job.rho_prev = f64::NAN;
-                        continue;
+                    if let Some(pair) = self.advance(job, l, &mut it)? {
+                        out.push(pair);
+                        *lane = None;
                     }
-                    let delta = ymb[l] * scale_b[l] / ymy[l];
-                    let rho = job.shift + delta;
-                    scale[l] = 1.0 / ymy[l].sqrt();
-                    let change = (rho - job.rho_prev).abs();
-                    job.rho_prev = rho;
-                    if change <= PREFILTER_REL * rho.abs() || job.passes >= PREFILTER_PASSES {
-                        // x = y/‖y‖_M, Kx − ρMx = (b − δ My)/‖y‖_M.
-                        let (sb, sy) = (scale_b[l], scale[l]);
-                        let (mut res2, mut mx2, mut quad, mut noise2) = (0.0, 0.0, 0.0, 0.0);
-                        for (((yi, mi), bi), (&wk, &wm)) in
-                            y.iter().zip(&my).zip(&mb).zip(row_k.iter().zip(row_m))
-                        {
-                            let xv = yi[l] * sy;
-                            let r = (bi[l] * sb - delta * mi[l]) * sy;
-                            let mx = mi[l] * sy;
-                            let wx = (wk + rho.abs() * wm) * xv;
-                            res2 += r * r;
-                            mx2 += mx * mx;
-                            quad += wx * xv;
-                            noise2 += wx * wx;
-                        }
-                        let den = (rho.abs() * mx2.sqrt()).max(f64::MIN_POSITIVE);
-                        let tol = tolerances(rho, quad, noise2.sqrt(), den);
-                        if change <= tol.change && res2.sqrt() / den <= tol.residual {
-                            // Confirm with the true residual (the one above assumes exact solves).
-                            for (xi, yi) in x.iter_mut().zip(&y) {
-                                *xi = yi[l] * sy;
-                            }
-                            self.k.mul_vec_into(&x, &mut kx);
-                            let (mut r2, mut k2) = (0.0, 0.0);
-                            for (&kv, mi) in kx.iter().zip(&my) {
-                                let r = kv - rho * mi[l] * sy;
-                                r2 += r * r;
-                                k2 += kv * kv;
-                            }
-                            let true_res = r2.sqrt() / k2.sqrt().max(den);
-                            if true_res <= tol.residual {
-                                let mut vector = x.clone();
-                                fix_sign(&mut vector);
-                                out.push(EigenPair {
-                                    lambda: rho,
-                                    vector,
-                                });
-                                *lane = None;
-                                continue;
-                            }
-                        }
-                        if job.passes >= MAX_PASSES {
-                            return Err(LinalgError::NotConverged {
-                                lambda: rho,
-                                residual: res2.sqrt() / den,
-                            });
-                        }
-                    }
-                    // Rayleigh quotient inside the isolating interval, else bisect.
-                    job.shift = if job.a < rho && rho < job.b {
-                        rho
-                    } else {
-                        middle(job.a, job.b)
-                    };
                 }
-                std::mem::swap(&mut mb, &mut my);
-                scale_b = scale;
+                it.next_right_hand_sides();
             }
             Ok(out)
         })
+    }
+
+    /// One pass of the mode in lane `l` after its solve: the Rayleigh quotient,
+    /// the convergence test, and the next shift; the eigenpair once converged.
+    fn advance(
+        &self,
+        job: &mut LaneJob,
+        l: usize,
+        it: &mut Iterates,
+    ) -> Result<Option<EigenPair>, LinalgError> {
+        job.passes += 1;
+        let ymy = it.ymy[l];
+        if !(ymy > 0.0 && ymy.is_finite()) {
+            self.restart(job, l, it)?;
+            return Ok(None);
+        }
+        // ρ(y) = σ + yᵀb / yᵀMy since (K − σM) y = b.
+        let delta = it.ymb[l] * it.scale_b[l] / ymy;
+        let rho = job.shift + delta;
+        it.scale[l] = 1.0 / ymy.sqrt();
+        let change = (rho - job.rho_prev).abs();
+        job.rho_prev = rho;
+        if change <= PREFILTER_REL * rho.abs() || job.passes >= PREFILTER_PASSES {
+            if let Some(pair) = self.converged(job, l, it, delta, rho, change)? {
+                return Ok(Some(pair));
+            }
+        }
+        // Rayleigh quotient inside the isolating interval, else bisect.
+        job.shift = if job.a < rho && rho < job.b {
+            rho
+        } else {
+            middle(job.a, job.b)
+        };
+        Ok(None)
+    }
+
+    /// A degenerate iterate in lane `l`: restarts it from another random vector.
+    fn restart(&self, job: &mut LaneJob, l: usize, it: &mut Iterates) -> Result<(), LinalgError> {
+        if job.passes >= MAX_PASSES {
+            return Err(LinalgError::NotConverged {
+                lambda: job.shift,
+                residual: f64::NAN,
+            });
+        }
+        let seed = (job.index as u64) ^ ((job.passes as u64) << 40);
+        self.m.mul_vec_into(&start_vector(self.n, seed), &mut it.x);
+        for (r, &v) in it.my.iter_mut().zip(&it.x) {
+            r[l] = v;
+        }
+        it.scale[l] = 1.0;
+        job.shift = middle(job.a, job.b);
+        job.rho_prev = f64::NAN;
+        Ok(())
+    }
+
+    /// Convergence of lane `l` at ρ (its eigenvalue changed by `change`): the
+    /// estimated residual, then the true one, within the tolerances; an error
+    /// once the lane's passes are spent.
+    fn converged(
+        &self,
+        job: &LaneJob,
+        l: usize,
+        it: &mut Iterates,
+        delta: f64,
+        rho: f64,
+        change: f64,
+    ) -> Result<Option<EigenPair>, LinalgError> {
+        let estimate = self.estimated_residual(it, l, delta, rho);
+        let tol = &estimate.tol;
+        // Confirm with the true residual (the estimate assumes exact solves).
+        if change <= tol.change
+            && estimate.residual <= tol.residual
+            && self.true_residual(it, l, rho, estimate.den) <= tol.residual
+        {
+            let mut vector = it.x.clone();
+            fix_sign(&mut vector);
+            return Ok(Some(EigenPair {
+                lambda: rho,
+                vector,
+            }));
+        }
+        if job.passes >= MAX_PASSES {
+            return Err(LinalgError::NotConverged {
+                lambda: rho,
+                residual: estimate.residual,
+            });
+        }
+        Ok(None)
+    }
+
+    /// ‖Kx − ρMx‖ / (|ρ| ‖Mx‖) for lane `l`'s x = y/‖y‖_M, from
+    /// Kx − ρMx = (b − δ My)/‖y‖_M (exact solves), with the tolerances.
+    fn estimated_residual(&self, it: &Iterates, l: usize, delta: f64, rho: f64) -> Estimate {
+        let (row_k, row_m) = self.row_sums();
+        let (sb, sy) = (it.scale_b[l], it.scale[l]);
+        let (mut res2, mut mx2, mut quad, mut noise2) = (0.0, 0.0, 0.0, 0.0);
+        for (((yi, mi), bi), (&wk, &wm)) in
+            it.y.iter()
+                .zip(&it.my)
+                .zip(&it.mb)
+                .zip(row_k.iter().zip(row_m))
+        {
+            let xv = yi[l] * sy;
+            let r = (bi[l] * sb - delta * mi[l]) * sy;
+            let mx = mi[l] * sy;
+            let wx = (wk + rho.abs() * wm) * xv;
+            res2 += r * r;
+            mx2 += mx * mx;
+            quad += wx * xv;
+            noise2 += wx * wx;
+        }
+        let den = (rho.abs() * mx2.sqrt()).max(f64::MIN_POSITIVE);
+        Estimate {
+            residual: res2.sqrt() / den,
+            den,
+            tol: tolerances(rho, quad, noise2.sqrt(), den),
+        }
+    }
+
+    /// ‖Kx − ρMx‖ / max(‖Kx‖, den) for lane `l`'s x = y/‖y‖_M, left in `it.x`.
+    fn true_residual(&self, it: &mut Iterates, l: usize, rho: f64, den: f64) -> f64 {
+        let sy = it.scale[l];
+        for (xi, yi) in it.x.iter_mut().zip(&it.y) {
+            *xi = yi[l] * sy;
+        }
+        self.k.mul_vec_into(&it.x, &mut it.kx);
+        let (mut r2, mut k2) = (0.0, 0.0);
+        for (&kv, mi) in it.kx.iter().zip(&it.my) {
+            let r = kv - rho * mi[l] * sy;
+            r2 += r * r;
+            k2 += kv * kv;
+        }
+        r2.sqrt() / k2.sqrt().max(den)
     }
 
     /// The `c` eigenvalues from number `index` on, all in the narrow [a, b):
@@ -706,86 +840,109 @@ impl<'a> Solver<'a> {
         b: f64,
         c: usize,
     ) -> Result<Vec<EigenPair>, LinalgError> {
-        let (k, m, n) = (self.k, self.m, self.n);
-        let (row_k, row_m) = self.row_sums();
         self.factor_at(ws, middle(a, b))?;
         let mut xs: Vec<Vec<f64>> = (0..c)
-            .map(|i| start_vector(n, (index + i) as u64))
+            .map(|i| start_vector(self.n, (index + i) as u64))
             .collect();
         let mut theta_prev = vec![f64::NAN; c];
         let mut worst = f64::NAN;
         for iteration in 0..MAX_BLOCK_ITERATIONS {
-            let mut ys: Vec<Vec<f64>> = xs
-                .iter()
-                .map(|x| {
-                    let mut y = m.mul_vec(x);
-                    ws.solve_in_place(&mut y);
-                    y
-                })
-                .collect();
-            let mys = m_orthonormalise(m, &mut ys, (index + iteration * c) as u64);
-            let kys: Vec<Vec<f64>> = ys.iter().map(|y| k.mul_vec(y)).collect();
-            let h = DMatrix::from_fn(c, c, |i, j| {
-                0.5 * (dot(&ys[i], &kys[j]) + dot(&ys[j], &kys[i]))
-            });
-            let eig = SymmetricEigen::new(h);
-            let mut order: Vec<usize> = (0..c).collect();
-            order.sort_by(|&p, &q| eig.eigenvalues[p].total_cmp(&eig.eigenvalues[q]));
-            let rotate = |vs: &[Vec<f64>], col: usize| -> Vec<f64> {
-                let mut out = vec![0.0; n];
-                for (v, &q) in vs.iter().zip(eig.eigenvectors.column(col).iter()) {
-                    for (o, &vi) in out.iter_mut().zip(v) {
-                        *o += q * vi;
-                    }
-                }
-                out
-            };
-            xs = order.iter().map(|&col| rotate(&ys, col)).collect();
-            let thetas: Vec<f64> = order.iter().map(|&col| eig.eigenvalues[col]).collect();
+            let ritz = self.ritz_step(ws, &xs, (index + iteration * c) as u64);
             let mut done = true;
             worst = 0.0;
-            for (i, &col) in order.iter().enumerate() {
-                let (kx, mx) = (rotate(&kys, col), rotate(&mys, col));
-                let theta = thetas[i];
-                let w = |j: usize| row_k[j] + theta.abs() * row_m[j];
-                let quad: f64 = (0..n).map(|j| w(j) * xs[i][j] * xs[i][j]).sum();
-                let noise = (0..n)
-                    .map(|j| (w(j) * xs[i][j]).powi(2))
-                    .sum::<f64>()
-                    .sqrt();
-                let den = norm(&kx)
-                    .max(theta.abs() * norm(&mx))
-                    .max(f64::MIN_POSITIVE);
-                let res = kx
-                    .iter()
-                    .zip(&mx)
-                    .map(|(p, q)| (p - theta * q).powi(2))
-                    .sum::<f64>()
-                    .sqrt()
-                    / den;
+            for (i, &theta) in ritz.thetas.iter().enumerate() {
+                let (res, tol) = self.ritz_residual(&ritz, i);
                 worst = worst.max(res);
-                let tol = tolerances(theta, quad, noise, den);
                 if !((theta - theta_prev[i]).abs() <= tol.change && res <= tol.residual) {
                     done = false;
                 }
             }
             if done {
-                return Ok(xs
+                return Ok(ritz
+                    .xs
                     .into_iter()
-                    .zip(thetas)
+                    .zip(ritz.thetas)
                     .map(|(mut vector, lambda)| {
                         fix_sign(&mut vector);
                         EigenPair { lambda, vector }
                     })
                     .collect());
             }
-            theta_prev = thetas;
+            xs = ritz.xs;
+            theta_prev = ritz.thetas;
         }
         Err(LinalgError::NotConverged {
             lambda: 0.5 * (a + b),
             residual: worst,
         })
     }
+
+    /// One block step from `xs`: y = (K − σM)⁻¹ M x with `ws` factorised at σ,
+    /// M-orthonormalised, then the Ritz pairs of K in their span, ascending.
+    fn ritz_step(&self, ws: &LdlFactor<f64>, xs: &[Vec<f64>], seed: u64) -> Ritz {
+        let (k, m) = (self.k, self.m);
+        let c = xs.len();
+        let mut ys: Vec<Vec<f64>> = xs
+            .iter()
+            .map(|x| {
+                let mut y = m.mul_vec(x);
+                ws.solve_in_place(&mut y);
+                y
+            })
+            .collect();
+        let mys = m_orthonormalise(m, &mut ys, seed);
+        let kys: Vec<Vec<f64>> = ys.iter().map(|y| k.mul_vec(y)).collect();
+        let h = DMatrix::from_fn(c, c, |i, j| {
+            0.5 * (dot(&ys[i], &kys[j]) + dot(&ys[j], &kys[i]))
+        });
+        let eig = SymmetricEigen::new(h);
+        let mut order: Vec<usize> = (0..c).collect();
+        order.sort_by(|&p, &q| eig.eigenvalues[p].total_cmp(&eig.eigenvalues[q]));
+        let rotate = |vs: &[Vec<f64>]| -> Vec<Vec<f64>> {
+            order
+                .iter()
+                .map(|&col| combine_vectors(vs, eig.eigenvectors.column(col).iter()))
+                .collect()
+        };
+        Ritz {
+            xs: rotate(&ys),
+            kxs: rotate(&kys),
+            mxs: rotate(&mys),
+            thetas: order.iter().map(|&col| eig.eigenvalues[col]).collect(),
+        }
+    }
+
+    /// Relative residual of Ritz pair `i` and its tolerances.
+    fn ritz_residual(&self, ritz: &Ritz, i: usize) -> (f64, Tolerances) {
+        let (row_k, row_m) = self.row_sums();
+        let (x, kx, mx, theta) = (&ritz.xs[i], &ritz.kxs[i], &ritz.mxs[i], ritz.thetas[i]);
+        let w = |j: usize| row_k[j] + theta.abs() * row_m[j];
+        let quad: f64 = (0..self.n).map(|j| w(j) * x[j] * x[j]).sum();
+        let noise = (0..self.n)
+            .map(|j| (w(j) * x[j]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        let den = norm(kx).max(theta.abs() * norm(mx)).max(f64::MIN_POSITIVE);
+        let res = kx
+            .iter()
+            .zip(mx)
+            .map(|(p, q)| (p - theta * q).powi(2))
+            .sum::<f64>()
+            .sqrt()
+            / den;
+        (res, tolerances(theta, quad, noise, den))
+    }
+}
+
+/// Σ_i q_i v_i.
+fn combine_vectors<'a>(vs: &[Vec<f64>], q: impl Iterator<Item = &'a f64>) -> Vec<f64> {
+    let mut out = vec![0.0; vs.first().map_or(0, Vec::len)];
+    for (v, &qi) in vs.iter().zip(q) {
+        for (o, &vi) in out.iter_mut().zip(v) {
+            *o += qi * vi;
+        }
+    }
+    out
 }
 
 /// Modified Gram–Schmidt (twice) in the M inner product; a vector that
@@ -832,17 +989,7 @@ mod tests {
     use super::*;
     use nalgebra::DMatrix;
 
-    struct Rng(u64);
-    impl Rng {
-        fn uniform(&mut self) -> f64 {
-            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = self.0;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            z ^= z >> 31;
-            (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-        }
-    }
+    use crate::linalg::splitmix::SplitMix64 as Rng;
 
     const MASS: f64 = 0.987;
     const EI: f64 = 16.0;
@@ -868,51 +1015,101 @@ mod tests {
         l: f64,
         extra: Option<Extra>,
     ) -> (SkylineMatrix<f64>, SkylineMatrix<f64>) {
-        // DOF numbers: interior nodes get (w, θ); extras follow their node.
-        let mut dof: Vec<[Option<usize>; 2]> = vec![[None, None]; elements + 1];
-        let mut extras: Vec<usize> = Vec::new();
-        let mut next = 0;
-        for (p, d) in dof.iter_mut().enumerate() {
-            if p == 0 || p == elements {
-                continue;
-            }
-            *d = [Some(next), Some(next + 1)];
-            next += 2;
-            let hang = match extra {
-                Some(Extra::Damper { node, count, .. }) if node == p => count,
-                Some(Extra::Massless { node }) if node == p => 1,
-                _ => 0,
-            };
-            for _ in 0..hang {
-                extras.push(next);
-                next += 1;
-            }
-        }
-        let n = next;
-        let elem_dofs = |e: usize| -> [Option<usize>; 4] {
-            [dof[e][0], dof[e][1], dof[e + 1][0], dof[e + 1][1]]
-        };
-        let mut groups: Vec<Vec<usize>> = (0..elements)
-            .map(|e| elem_dofs(e).iter().flatten().copied().collect())
-            .collect();
-        let mut spring_to: Option<usize> = None;
-        match extra {
-            Some(Extra::Damper { node, .. }) => {
-                let mut g = vec![dof[node][0].unwrap(), dof[node][1].unwrap()];
-                g.extend(&extras);
-                groups.push(g);
-            }
-            Some(Extra::Massless { node }) => {
-                let far = dof[node + 3][0].unwrap();
-                spring_to = Some(far);
-                groups.push(vec![dof[node][0].unwrap(), extras[0], far]);
-            }
-            None => {}
-        }
-        let profile =
-            super::super::skyline::profile_from_elements(n, groups.iter().map(|g| g.as_slice()));
+        let dofs = BeamDofs::new(elements, extra.as_ref());
+        let profile = dofs.profile(elements, extra.as_ref());
         let mut k = SkylineMatrix::from_profile(profile.clone()).unwrap();
         let mut m = SkylineMatrix::from_profile(profile).unwrap();
+        add_beam_elements(&mut k, &mut m, &dofs, elements, l);
+        match extra {
+            Some(Extra::Damper { node, count, seed }) => {
+                add_damper_block(&mut k, &mut m, &dofs, node, count, seed)
+            }
+            Some(Extra::Massless { node }) => add_massless_springs(&mut k, &dofs, node),
+            None => {}
+        }
+        (k, m)
+    }
+
+    /// DOF numbers: interior nodes get (w, θ); extras follow their node.
+    struct BeamDofs {
+        node: Vec<[Option<usize>; 2]>,
+        extras: Vec<usize>,
+        n: usize,
+    }
+
+    impl BeamDofs {
+        fn new(elements: usize, extra: Option<&Extra>) -> Self {
+            let mut node: Vec<[Option<usize>; 2]> = vec![[None, None]; elements + 1];
+            let mut extras: Vec<usize> = Vec::new();
+            let mut next = 0;
+            for (p, d) in node.iter_mut().enumerate() {
+                if p == 0 || p == elements {
+                    continue;
+                }
+                *d = [Some(next), Some(next + 1)];
+                next += 2;
+                let hang = match extra {
+                    Some(&Extra::Damper { node, count, .. }) if node == p => count,
+                    Some(&Extra::Massless { node }) if node == p => 1,
+                    _ => 0,
+                };
+                for _ in 0..hang {
+                    extras.push(next);
+                    next += 1;
+                }
+            }
+            Self {
+                node,
+                extras,
+                n: next,
+            }
+        }
+
+        fn element(&self, e: usize) -> [Option<usize>; 4] {
+            let d = &self.node;
+            [d[e][0], d[e][1], d[e + 1][0], d[e + 1][1]]
+        }
+
+        /// (w, θ) of `node` and then the extras.
+        fn damper_group(&self, node: usize) -> Vec<usize> {
+            let mut g = vec![self.node[node][0].unwrap(), self.node[node][1].unwrap()];
+            g.extend(&self.extras);
+            g
+        }
+
+        /// The node three further on that a massless DOF at `node` is tied to.
+        fn far_end(&self, node: usize) -> usize {
+            self.node[node + 3][0].unwrap()
+        }
+
+        fn profile(&self, elements: usize, extra: Option<&Extra>) -> Vec<usize> {
+            let mut groups: Vec<Vec<usize>> = (0..elements)
+                .map(|e| self.element(e).iter().flatten().copied().collect())
+                .collect();
+            match extra {
+                Some(&Extra::Damper { node, .. }) => groups.push(self.damper_group(node)),
+                Some(&Extra::Massless { node }) => groups.push(vec![
+                    self.node[node][0].unwrap(),
+                    self.extras[0],
+                    self.far_end(node),
+                ]),
+                None => {}
+            }
+            super::super::skyline::profile_from_elements(
+                self.n,
+                groups.iter().map(|g| g.as_slice()),
+            )
+        }
+    }
+
+    /// Bending and tension stiffness and consistent mass of every element.
+    fn add_beam_elements(
+        k: &mut SkylineMatrix<f64>,
+        m: &mut SkylineMatrix<f64>,
+        dofs: &BeamDofs,
+        elements: usize,
+        l: f64,
+    ) {
         let (l2, l3) = (l * l, l * l * l);
         let kb = [
             [12.0, 6.0 * l, -12.0, 6.0 * l],
@@ -933,7 +1130,7 @@ mod tests {
             [-13.0 * l, -3.0 * l2, -22.0 * l, 4.0 * l2],
         ];
         for e in 0..elements {
-            let d = elem_dofs(e);
+            let d = dofs.element(e);
             for a in 0..4 {
                 for b in a..4 {
                     if let (Some(i), Some(j)) = (d[a], d[b]) {
@@ -943,41 +1140,54 @@ mod tests {
                 }
             }
         }
-        match extra {
-            Some(Extra::Damper { node, count, seed }) => {
-                let mut rng = Rng(seed);
-                let mut g = vec![dof[node][0].unwrap(), dof[node][1].unwrap()];
-                g.extend(&extras);
-                let s = g.len();
-                let spd = |rng: &mut Rng, size: usize, diag: f64| {
-                    let b = DMatrix::from_fn(size, size, |_, _| rng.uniform());
-                    &b * b.transpose() / size as f64 + DMatrix::identity(size, size) * diag
-                };
-                let kd = spd(&mut rng, s, 0.2) * 1e4;
-                let md = spd(&mut rng, count, 0.5) * 0.5;
-                for a in 0..s {
-                    for b in a..s {
-                        k.add(g[a], g[b], kd[(a, b)]);
-                    }
-                }
-                for a in 0..count {
-                    for b in a..count {
-                        m.add(extras[a], extras[b], md[(a, b)]);
-                    }
-                }
+    }
+
+    /// Random SPD stiffness coupling `count` extras to `node`, and a random
+    /// SPD mass block on the extras.
+    fn add_damper_block(
+        k: &mut SkylineMatrix<f64>,
+        m: &mut SkylineMatrix<f64>,
+        dofs: &BeamDofs,
+        node: usize,
+        count: usize,
+        seed: u64,
+    ) {
+        let mut rng = Rng(seed);
+        let g = dofs.damper_group(node);
+        let s = g.len();
+        let spd = |rng: &mut Rng, size: usize, diag: f64| {
+            let b = DMatrix::from_fn(size, size, |_, _| rng.uniform());
+            &b * b.transpose() / size as f64 + DMatrix::identity(size, size) * diag
+        };
+        let kd = spd(&mut rng, s, 0.2) * 1e4;
+        let md = spd(&mut rng, count, 0.5) * 0.5;
+        for a in 0..s {
+            for b in a..s {
+                k.add(g[a], g[b], kd[(a, b)]);
             }
-            Some(Extra::Massless { node }) => {
-                let (w, x, far) = (dof[node][0].unwrap(), extras[0], spring_to.unwrap());
-                for (p, q, ks) in [(w, x, 3e4), (x, far, 5e4)] {
-                    k.add(p, p, ks);
-                    k.add(q, q, ks);
-                    k.add(p, q, -ks);
-                }
-                k.add(x, x, 1e3);
-            }
-            None => {}
         }
-        (k, m)
+        let extras = &dofs.extras;
+        for a in 0..count {
+            for b in a..count {
+                m.add(extras[a], extras[b], md[(a, b)]);
+            }
+        }
+    }
+
+    /// Springs from `node` to the massless DOF, from it to the far node, and
+    /// from it to the ground.
+    fn add_massless_springs(k: &mut SkylineMatrix<f64>, dofs: &BeamDofs, node: usize) {
+        let (w, x, far) = (
+            dofs.node[node][0].unwrap(),
+            dofs.extras[0],
+            dofs.far_end(node),
+        );
+        for (p, q, ks) in [(w, x, 3e4), (x, far, 5e4)] {
+            k.add(p, p, ks);
+            k.add(q, q, ks);
+            k.add(p, q, -ks);
+        }
+        k.add(x, x, 1e3);
     }
 
     fn dense(a: &SkylineMatrix<f64>) -> DMatrix<f64> {
@@ -1085,6 +1295,21 @@ mod tests {
         }
     }
 
+    /// Eigenpairs number `first..last`, asked for between the midpoints of
+    /// the dense eigenvalues around them, against the dense ones.
+    fn check_interval_against_dense(
+        k: &SkylineMatrix<f64>,
+        m: &SkylineMatrix<f64>,
+        first: usize,
+        last: usize,
+    ) {
+        let (values, vectors) = dense_eigen(k, m);
+        let pairs = eigenpairs_in_interval(k, m, midpoint(&values, first), midpoint(&values, last))
+            .unwrap();
+        check_pairs(k, m, &pairs, &values[first..last]);
+        check_vectors_against_dense(m, &pairs, &vectors, first);
+    }
+
     #[test]
     fn count_below_matches_dense_eigenvalue_count() {
         let (k, m) = beam(
@@ -1115,13 +1340,7 @@ mod tests {
     #[test]
     fn interval_eigenpairs_match_dense_tensioned_beam() {
         let (k, m) = beam(150, 0.5, None);
-        let (values, vectors) = dense_eigen(&k, &m);
-        let (first, last) = (10, 70);
-        let pairs =
-            eigenpairs_in_interval(&k, &m, midpoint(&values, first), midpoint(&values, last))
-                .unwrap();
-        check_pairs(&k, &m, &pairs, &values[first..last]);
-        check_vectors_against_dense(&m, &pairs, &vectors, first);
+        check_interval_against_dense(&k, &m, 10, 70);
     }
 
     #[test]
@@ -1138,13 +1357,7 @@ mod tests {
         // The damper widens the profile locally.
         let heights: Vec<usize> = (0..k.n()).map(|j| j - k.first_row(j) + 1).collect();
         assert!(heights.iter().max().unwrap() > &6);
-        let (values, vectors) = dense_eigen(&k, &m);
-        let (first, last) = (3, 60);
-        let pairs =
-            eigenpairs_in_interval(&k, &m, midpoint(&values, first), midpoint(&values, last))
-                .unwrap();
-        check_pairs(&k, &m, &pairs, &values[first..last]);
-        check_vectors_against_dense(&m, &pairs, &vectors, first);
+        check_interval_against_dense(&k, &m, 3, 60);
     }
 
     #[test]

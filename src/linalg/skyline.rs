@@ -1,10 +1,11 @@
 //! Symmetric skyline (variable band, or profile) storage and an LDLᵀ
-//! factorisation without pivoting, over f64 and Complex64. The conductor model
-//! is a 1-D chain with small damper blocks hung on single nodes, so storing each
-//! column only from its first non-zero row keeps the factorisation cost near
-//! that of a narrow band matrix, where dense storage would cost O(n³).
+//! factorisation without pivoting, over any [`Scalar`]: f64, Complex64, and
+//! lanes of f64 factorised side by side. The conductor model is a 1-D chain
+//! with small damper blocks hung on single nodes, so storing each column only
+//! from its first non-zero row keeps the factorisation cost near that of a
+//! narrow band matrix, where dense storage would cost O(n³).
 
-use super::Scalar;
+use super::{Lanes, Scalar};
 
 /// Failures of the skyline routines and of the eigensolver built on them.
 #[derive(Debug, thiserror::Error, Clone, PartialEq)]
@@ -39,6 +40,21 @@ pub enum LinalgError {
     /// Fewer finite eigenvalues than requested could be found.
     #[error("{requested} eigenvalues requested, only {found} finite ones found")]
     TooFewEigenvalues { requested: usize, found: usize },
+}
+
+/// A matrix with profile `found` may meet one with profile `expected`: same
+/// order, then same profile.
+pub(crate) fn check_same_profile(expected: &[usize], found: &[usize]) -> Result<(), LinalgError> {
+    if found.len() != expected.len() {
+        return Err(LinalgError::DimensionMismatch {
+            expected: expected.len(),
+            found: found.len(),
+        });
+    }
+    if found != expected {
+        return Err(LinalgError::ProfileMismatch);
+    }
+    Ok(())
 }
 
 /// Symmetric matrix stored by columns of the upper triangle, column `j` from
@@ -86,42 +102,43 @@ impl<T: Scalar> SkylineMatrix<T> {
     }
 
     /// First stored row of column `j`.
-    pub fn first_row(&self, j: usize) -> usize {
+    #[cfg(test)]
+    pub(crate) fn first_row(&self, j: usize) -> usize {
         self.first_row[j]
     }
 
-    /// The whole profile, `first_row[j]` for every column.
-    pub fn first_rows(&self) -> &[usize] {
-        &self.first_row
-    }
-
     /// Stored part of column `j` of the upper triangle, rows `first_row(j)..=j`.
-    pub fn column(&self, j: usize) -> &[T] {
+    pub(crate) fn column(&self, j: usize) -> &[T] {
         &self.vals[self.col_start[j]..self.col_start[j + 1]]
     }
 
     /// Diagonal entry `j`.
-    pub fn diag(&self, j: usize) -> T {
+    pub(crate) fn diag(&self, j: usize) -> T {
         self.vals[self.col_start[j + 1] - 1]
     }
 
-    /// Entry (i, j) in either triangle; zero outside the profile.
+    /// Where entry (i, j), in either triangle, is stored; None outside the profile.
     ///
     /// # Panics
     /// If `i` or `j` is not below `n()`.
-    pub fn get(&self, i: usize, j: usize) -> T {
-        let (r, c) = if i <= j { (i, j) } else { (j, i) };
+    fn position(&self, i: usize, j: usize) -> Option<usize> {
+        let (r, c) = (i.min(j), i.max(j));
         assert!(
             c < self.n(),
             "index ({i}, {j}) out of range for order {}",
             self.n()
         );
         let f = self.first_row[c];
-        if r < f {
-            T::zero()
-        } else {
-            self.vals[self.col_start[c] + (r - f)]
-        }
+        (r >= f).then(|| self.col_start[c] + (r - f))
+    }
+
+    /// Entry (i, j) in either triangle; zero outside the profile.
+    ///
+    /// # Panics
+    /// If `i` or `j` is not below `n()`.
+    #[cfg(test)]
+    pub(crate) fn get(&self, i: usize, j: usize) -> T {
+        self.position(i, j).map_or(T::zero(), |p| self.vals[p])
     }
 
     /// Adds `v` to entry (i, j) (and so to (j, i)); indices in either order.
@@ -130,22 +147,19 @@ impl<T: Scalar> SkylineMatrix<T> {
     /// If the entry lies outside the profile or the matrix: the assembler sizes
     /// the profile, so this is a programming error.
     pub fn add(&mut self, i: usize, j: usize, v: T) {
-        let (r, c) = if i <= j { (i, j) } else { (j, i) };
-        assert!(
-            c < self.n(),
-            "index ({i}, {j}) out of range for order {}",
-            self.n()
-        );
-        let f = self.first_row[c];
-        assert!(
-            r >= f,
-            "entry ({i}, {j}) is outside the skyline profile (column {c} starts at row {f})"
-        );
-        self.vals[self.col_start[c] + (r - f)] += v;
+        let Some(p) = self.position(i, j) else {
+            let c = i.max(j);
+            let f = self.first_row[c];
+            panic!(
+                "entry ({i}, {j}) is outside the skyline profile (column {c} starts at row {f})"
+            );
+        };
+        self.vals[p] += v;
     }
 
     /// Sets every stored entry to zero, keeping the profile (for reassembly).
-    pub fn fill_zero(&mut self) {
+    #[cfg(test)]
+    pub(crate) fn fill_zero(&mut self) {
         self.vals.fill(T::zero());
     }
 
@@ -163,32 +177,54 @@ impl<T: Scalar> SkylineMatrix<T> {
     ///
     /// # Panics
     /// If `x` or `y` does not have length `n()`.
-    pub fn mul_vec_into(&self, x: &[T], y: &mut [T]) {
+    pub(crate) fn mul_vec_into(&self, x: &[T], y: &mut [T]) {
+        self.product_into(x, y, |a| a, |xi| xi);
+    }
+
+    /// The one skyline mat-vec: y = A' x' where each stored entry a of A
+    /// enters as `entry(a)` and each x_i as `arg(x_i)`, column by column (the
+    /// column's dot product with x, and x_j times the column, in one pass).
+    ///
+    /// # Panics
+    /// If `x` or `y` does not have length `n()`.
+    #[inline]
+    fn product_into<X: Scalar>(
+        &self,
+        x: &[X],
+        y: &mut [X],
+        entry: impl Fn(T) -> X,
+        arg: impl Fn(X) -> X,
+    ) {
         let n = self.n();
         assert_eq!(x.len(), n, "mul_vec: x has the wrong length");
         assert_eq!(y.len(), n, "mul_vec: y has the wrong length");
-        y.fill(T::zero());
+        y.fill(X::zero());
         for j in 0..n {
             let f = self.first_row[j];
-            let col = &self.vals[self.col_start[j]..self.col_start[j + 1]];
-            let (off, diag) = col.split_at(j - f);
-            let xj = x[j];
-            let mut s = diag[0] * xj;
+            let (off, diag) = self.column(j).split_at(j - f);
+            let xj = arg(x[j]);
+            let mut s = entry(diag[0]) * xj;
             for ((yi, &a), &xi) in y[f..j].iter_mut().zip(off).zip(&x[f..j]) {
-                s += a * xi;
-                *yi += a * xj;
+                s += entry(a) * arg(xi);
+                *yi += entry(a) * xj;
             }
             y[j] += s;
         }
     }
 
     /// Whether `other` has the same order and profile.
-    pub fn same_profile<U: Scalar>(&self, other: &SkylineMatrix<U>) -> bool {
+    #[cfg(test)]
+    pub(crate) fn same_profile<U: Scalar>(&self, other: &SkylineMatrix<U>) -> bool {
         self.first_row == other.first_row
     }
 
+    /// The profile, `first_row[j]` for every column.
+    pub(crate) fn first_rows(&self) -> &[usize] {
+        &self.first_row
+    }
+
     /// Number of stored entries (upper triangle including the diagonal).
-    pub fn nnz(&self) -> usize {
+    pub(crate) fn nnz(&self) -> usize {
         self.vals.len()
     }
 }
@@ -196,22 +232,12 @@ impl<T: Scalar> SkylineMatrix<T> {
 impl SkylineMatrix<f64> {
     /// y = |A| |x| (entrywise moduli), the scale of rounding errors in A x.
     pub(crate) fn abs_mul_vec_into(&self, x: &[f64], y: &mut [f64]) {
-        let n = self.n();
-        assert_eq!(x.len(), n);
-        assert_eq!(y.len(), n);
-        y.fill(0.0);
-        for j in 0..n {
-            let f = self.first_row[j];
-            let col = &self.vals[self.col_start[j]..self.col_start[j + 1]];
-            let (off, diag) = col.split_at(j - f);
-            let xj = x[j].abs();
-            let mut s = diag[0].abs() * xj;
-            for ((yi, &a), &xi) in y[f..j].iter_mut().zip(off).zip(&x[f..j]) {
-                s += a.abs() * xi.abs();
-                *yi += a.abs() * xj;
-            }
-            y[j] += s;
-        }
+        self.product_into(x, y, f64::abs, f64::abs);
+    }
+
+    /// Lane l of y = A times lane l of x.
+    pub(crate) fn mul_lanes_into<const L: usize>(&self, x: &[Lanes<L>], y: &mut [Lanes<L>]) {
+        self.product_into(x, y, Lanes::splat, |xi| xi);
     }
 }
 
@@ -220,7 +246,8 @@ impl SkylineMatrix<f64> {
 ///
 /// # Panics
 /// If an element lists a DOF not below `n`.
-pub fn profile_from_elements<'a, I>(n: usize, elements: I) -> Vec<usize>
+#[cfg(test)]
+pub(crate) fn profile_from_elements<'a, I>(n: usize, elements: I) -> Vec<usize>
 where
     I: IntoIterator<Item = &'a [usize]>,
 {
@@ -237,33 +264,25 @@ where
     first_row
 }
 
+/// The terms of a combination are non-empty and share one profile.
 fn check_terms<T: Scalar>(terms: &[(T, &SkylineMatrix<f64>)]) -> Result<(), LinalgError> {
     let (_, first) = terms.first().ok_or(LinalgError::EmptyCombination)?;
     for (_, b) in &terms[1..] {
-        if b.n() != first.n() {
-            return Err(LinalgError::DimensionMismatch {
-                expected: first.n(),
-                found: b.n(),
-            });
-        }
-        if !b.same_profile(first) {
-            return Err(LinalgError::ProfileMismatch);
-        }
+        check_same_profile(&first.first_row, &b.first_row)?;
     }
     Ok(())
 }
 
-/// out = Σ c_t B_t entrywise; the terms are non-empty and share out's profile.
-fn combine_values<T: Scalar>(out: &mut [T], terms: &[(T, &SkylineMatrix<f64>)]) {
+/// Stored entry `p` of Σ c_t B_t (non-empty terms sharing one profile), as
+/// the factorisation sweep reads it; `combine` forms every entry the same way.
+#[inline(always)]
+fn combined_entry<T: Scalar>(terms: &[(T, &SkylineMatrix<f64>)], p: usize) -> T {
     let (c0, b0) = terms[0];
-    for (o, &v) in out.iter_mut().zip(&b0.vals) {
-        *o = c0 * T::from_f64(v);
-    }
+    let mut v = c0 * T::from_f64(b0.vals[p]);
     for &(c, b) in &terms[1..] {
-        for (o, &v) in out.iter_mut().zip(&b.vals) {
-            *o += c * T::from_f64(v);
-        }
+        v += c * T::from_f64(b.vals[p]);
     }
+    v
 }
 
 /// Σ c_t B_t over T for real matrices with one profile (K − σM, K(1 + iη) − ω²M).
@@ -272,8 +291,15 @@ pub fn combine<T: Scalar>(
 ) -> Result<SkylineMatrix<T>, LinalgError> {
     check_terms(terms)?;
     let b0 = terms[0].1;
-    let mut vals = vec![T::zero(); b0.nnz()];
-    combine_values(&mut vals, terms);
+    // Term by term over whole columns (faster than entry by entry), each
+    // entry summed in the order of `combined_entry`.
+    let (c0, _) = terms[0];
+    let mut vals: Vec<T> = b0.vals.iter().map(|&v| c0 * T::from_f64(v)).collect();
+    for &(c, b) in &terms[1..] {
+        for (o, &v) in vals.iter_mut().zip(&b.vals) {
+            *o += c * T::from_f64(v);
+        }
+    }
     Ok(SkylineMatrix {
         first_row: b0.first_row.clone(),
         col_start: b0.col_start.clone(),
@@ -290,25 +316,43 @@ fn dot<T: Scalar>(a: &[T], b: &[T]) -> T {
     s
 }
 
+/// Whether a pivot can be divided by: finite and not exactly zero.
+#[inline]
+fn usable<S: Scalar>(d: S) -> bool {
+    d.is_finite() & (d != S::zero())
+}
+
+/// The first pivot that is not usable, as an error.
+fn pivot_failure<S: Scalar>(pivots: impl IntoIterator<Item = S>) -> Option<LinalgError> {
+    let (index, d) = pivots.into_iter().enumerate().find(|&(_, d)| !usable(d))?;
+    Some(if d.is_finite() {
+        LinalgError::ZeroPivot { index }
+    } else {
+        LinalgError::NonFinite { index }
+    })
+}
+
 /// A = L D Lᵀ with L unit lower triangular (stored as Lᵀ in A's profile) and
-/// D diagonal. Complex matrices are treated as symmetric, not Hermitian.
+/// D diagonal. Complex matrices are treated as symmetric, not Hermitian. Over
+/// `Lanes` each lane is a factorisation of its own.
 #[derive(Debug, Clone)]
 pub struct LdlFactor<T: Scalar> {
     first_row: Vec<usize>,
     col_start: Vec<usize>,
-    /// Column j: U = Lᵀ in rows first_row[j]..j, then D_j in the diagonal slot.
+    /// Column j: U = Lᵀ in rows first_row[j]..j (the diagonal slot unused).
     u: Vec<T>,
     d: Vec<T>,
     dinv: Vec<T>,
-    /// False until a factorisation into this storage has succeeded.
+    /// False until a factorisation into this storage has succeeded (over
+    /// lanes: has run, a failed lane holding garbage).
     valid: bool,
 }
 
 impl<T: Scalar> LdlFactor<T> {
     /// Storage for factorising matrices with `a`'s profile, not yet a factor:
-    /// fill it with [`refactor`](Self::refactor) or
-    /// [`refactor_combination`](Self::refactor_combination).
-    pub fn workspace<U: Scalar>(a: &SkylineMatrix<U>) -> Self {
+    /// fill it with `refactor`, `refactor_combination_unchecked` or, over
+    /// lanes, `factor_shifts`.
+    pub(crate) fn workspace<U: Scalar>(a: &SkylineMatrix<U>) -> Self {
         let n = a.n();
         Self {
             first_row: a.first_row.clone(),
@@ -320,147 +364,88 @@ impl<T: Scalar> LdlFactor<T> {
         }
     }
 
-    /// A = L D Lᵀ without pivoting. A pivot that is exactly zero or not finite
-    /// is an error carrying its index (a caller with a shift can nudge it).
-    pub fn factor(a: &SkylineMatrix<T>) -> Result<Self, LinalgError> {
-        let mut f = Self::workspace(a);
-        f.refactor(a)?;
-        Ok(f)
-    }
-
-    /// A matrix to factorise here must have this storage's size and profile.
-    fn check_profile(&self, n: usize, first_row: &[usize]) -> Result<(), LinalgError> {
-        if n != self.n() {
-            return Err(LinalgError::DimensionMismatch {
-                expected: self.n(),
-                found: n,
-            });
-        }
-        if first_row != self.first_row.as_slice() {
-            return Err(LinalgError::ProfileMismatch);
-        }
-        Ok(())
-    }
-
-    /// Factorises `a` into this storage; `a` must have the same profile.
-    /// After an error the factor is unusable until a later success.
-    pub fn refactor(&mut self, a: &SkylineMatrix<T>) -> Result<(), LinalgError> {
-        self.check_profile(a.n(), &a.first_row)?;
-        self.u.copy_from_slice(&a.vals);
-        self.factor_in_place()
-    }
-
-    /// Factorises Σ c_t B_t into this storage without forming it separately.
-    pub fn refactor_combination(
+    /// Factorises the matrix `entry` gives (see `factor_columns`) and returns
+    /// the first failing pivot of each of its `L` lanes (`L` = `T::LANES`).
+    fn factor_checked<const L: usize>(
         &mut self,
-        terms: &[(T, &SkylineMatrix<f64>)],
-    ) -> Result<(), LinalgError> {
-        check_terms(terms)?;
-        let b0 = terms[0].1;
-        self.check_profile(b0.n(), &b0.first_row)?;
-        self.refactor_combination_unchecked(terms)
-    }
-
-    /// As `refactor_combination`, the profiles already known to agree.
-    pub(crate) fn refactor_combination_unchecked(
-        &mut self,
-        terms: &[(T, &SkylineMatrix<f64>)],
-    ) -> Result<(), LinalgError> {
-        debug_assert!(terms.iter().all(|(_, b)| b.first_row == self.first_row));
-        combine_values(&mut self.u, terms);
-        self.factor_in_place()
-    }
-
-    /// Crout (active column) factorisation of the values in `u`, column by
-    /// column; cost Σ (column height)². Columns of height ≤ 4 (the bare
-    /// conductor) take an unrolled path, taller ones (dampers) the general one.
-    fn factor_in_place(&mut self) -> Result<(), LinalgError> {
-        self.valid = false;
-        let n = self.d.len();
-        let fr = &self.first_row;
-        let cs = &self.col_start;
-        let u = &mut self.u[..];
-        // Short columns (height ≤ 4) take a straight-line path over the three
-        // rows above the diagonal, with what they need from the two previous
-        // columns in registers: p1 = U(c−1, c), p2 = U(c−2, c) and the last
-        // three reciprocal pivots (see ShiftLanes::factor).
-        let zero = T::zero();
-        let (mut p1_jm2, mut p1_jm1, mut p2_jm1) = (zero, zero, zero);
-        let (mut r3, mut r2, mut r1) = (zero, zero, zero);
-        for j in 0..n {
-            let fj = fr[j];
-            let h = j - fj;
-            let (prev, rest) = u.split_at_mut(cs[j]);
-            let (g, diag) = rest[..=h].split_at_mut(h);
-            let dj;
-            if j >= 3 && h <= 3 {
-                let (g0, a1, a2) = match *g {
-                    [x, y, z] => (x, y, z),
-                    [y, z] => (zero, y, z),
-                    [z] => (zero, zero, z),
-                    _ => (zero, zero, zero),
-                };
-                let g1 = a1 - p1_jm2 * g0;
-                let g2 = (a2 - p2_jm1 * g0) - p1_jm1 * g1;
-                let (u0, u1, u2) = (g0 * r3, g1 * r2, g2 * r1);
-                dj = ((diag[0] - u0 * g0) - u1 * g1) - (g2 * g2) * r1;
-                match g {
-                    [x, y, z] => (*x, *y, *z) = (u0, u1, u2),
-                    [y, z] => (*y, *z) = (u1, u2),
-                    [z] => *z = u2,
-                    _ => {}
-                }
-                (p1_jm2, p1_jm1, p2_jm1) = (p1_jm1, u2, u1);
+        entry: impl Fn(usize) -> T,
+    ) -> [Option<LinalgError>; L] {
+        debug_assert_eq!(L, T::LANES);
+        // Off the latency chain of the sweep: only whether each lane failed.
+        let mut fine = [true; L];
+        self.factor_columns(entry, |dj| {
+            for (l, fine) in fine.iter_mut().enumerate() {
+                *fine &= usable(dj.lane(l));
+            }
+        });
+        std::array::from_fn(|l| {
+            if fine[l] {
+                None
             } else {
-                // g_i = a_ij − Σ_k U_ki g_k, k from max(f_i, f_j) to i − 1; then g_i = D_i U_ij.
-                for i in (fj + 1)..j {
-                    let fi = fr[i];
-                    let lo = fi.max(fj);
-                    if lo < i {
-                        let ci = &prev[cs[i] + (lo - fi)..cs[i] + (i - fi)];
-                        let (gk, gi) = g.split_at_mut(i - fj);
-                        gi[0] -= dot(ci, &gk[lo - fj..]);
-                    }
+                self.failure_in_lane(l)
+            }
+        })
+    }
+
+    /// `factor_checked` of Σ c_t B_t, each entry combined as the sweep reaches it.
+    fn factor_combination<const L: usize>(
+        &mut self,
+        terms: &[(T, &SkylineMatrix<f64>)],
+    ) -> [Option<LinalgError>; L] {
+        debug_assert!(terms.iter().all(|(_, b)| b.first_row == self.first_row));
+        self.factor_checked(|p| combined_entry(terms, p))
+    }
+
+    /// The first pivot of lane `l` that is exactly zero or not finite.
+    fn failure_in_lane(&self, l: usize) -> Option<LinalgError> {
+        pivot_failure(self.d.iter().map(|d| d.lane(l)))
+    }
+
+    /// The one LDLᵀ kernel: Crout (active column) factorisation, column by
+    /// column, of the matrix whose stored entry p (in the order of `vals`) is
+    /// `entry(p)`; cost Σ (column height)². Columns of height ≤ 4 (the bare
+    /// conductor) take an unrolled path, taller ones (dampers) the general one.
+    /// Each pivot is shown to `pivot` and stored: a failing one makes the
+    /// later columns garbage.
+    #[inline]
+    fn factor_columns(&mut self, entry: impl Fn(usize) -> T, mut pivot: impl FnMut(T)) {
+        let Self {
+            first_row,
+            col_start,
+            u,
+            d,
+            dinv,
+            ..
+        } = self;
+        let mut window = Window::new();
+        for j in 0..d.len() {
+            let fj = first_row[j];
+            let h = j - fj;
+            let base = col_start[j];
+            let (prev, rest) = u.split_at_mut(base);
+            let g = &mut rest[..h];
+            let a = |t: usize| entry(base + t);
+            let dj = if j >= 3 && h <= 3 {
+                window.short_column(g, a)
+            } else {
+                for (t, gt) in g.iter_mut().enumerate() {
+                    *gt = a(t);
                 }
-                // U_ij = g_i / D_i and D_j = a_jj − Σ U_ij g_i; the term of row j − 1,
-                // which waits for the previous pivot, comes last (shorter latency chain).
-                let mut d = diag[0];
-                if let Some((last, rest)) = g.split_last_mut() {
-                    let mut s = T::zero();
-                    for (gv, &di) in rest.iter_mut().zip(&self.dinv[fj..j - 1]) {
-                        let uij = *gv * di;
-                        s += uij * *gv;
-                        *gv = uij;
-                    }
-                    let gl = *last;
-                    let di = self.dinv[j - 1];
-                    d = (d - s) - (gl * gl) * di;
-                    *last = gl * di;
-                }
-                dj = d;
-                let entry = |r: usize| if r >= fj { g[r - fj] } else { zero };
-                let p1 = if j >= 1 { entry(j - 1) } else { zero };
-                let p2 = if j >= 2 { entry(j - 2) } else { zero };
-                (p1_jm2, p1_jm1, p2_jm1) = (p1_jm1, p1, p2);
-            }
-            if !dj.is_finite() {
-                return Err(LinalgError::NonFinite { index: j });
-            }
-            if dj == T::zero() {
-                return Err(LinalgError::ZeroPivot { index: j });
-            }
-            diag[0] = dj;
-            self.d[j] = dj;
+                eliminate_shared_rows(prev, g, first_row, col_start, fj);
+                let dj = scale_rows_and_pivot(g, a(h), &dinv[fj..j]);
+                window.after_tall_column(g, fj, j);
+                dj
+            };
+            pivot(dj);
+            d[j] = dj;
             let inv = T::one() / dj;
-            self.dinv[j] = inv;
-            (r3, r2, r1) = (r2, r1, inv);
+            dinv[j] = inv;
+            window.push_reciprocal(inv);
         }
-        self.valid = true;
-        Ok(())
     }
 
     /// Order of the factorised matrix.
-    pub fn n(&self) -> usize {
+    pub(crate) fn n(&self) -> usize {
         self.d.len()
     }
 
@@ -469,16 +454,26 @@ impl<T: Scalar> LdlFactor<T> {
     /// # Panics
     /// If `b.len() != n()`, or if the last factorisation into this storage failed.
     pub fn solve_in_place(&self, b: &mut [T]) {
-        let n = self.n();
         assert!(
             self.valid,
             "solve with an LdlFactor whose factorisation failed"
         );
-        assert_eq!(b.len(), n, "solve: right-hand side has the wrong length");
-        let fr = &self.first_row;
-        let cs = &self.col_start;
-        // Lz = b: z_j = b_j − Σ U_ij z_i.
-        for j in 1..n {
+        assert_eq!(
+            b.len(),
+            self.n(),
+            "solve: right-hand side has the wrong length"
+        );
+        self.forward_substitute(b);
+        for (bj, &di) in b.iter_mut().zip(&self.dinv) {
+            *bj = *bj * di;
+        }
+        self.back_substitute(b);
+    }
+
+    /// L z = b in place: z_j = b_j − Σ U_ij z_i.
+    fn forward_substitute(&self, b: &mut [T]) {
+        let (fr, cs) = (&self.first_row, &self.col_start);
+        for j in 1..self.n() {
             let fj = fr[j];
             if fj < j {
                 // The z_{j−1} term last: it is the one just computed.
@@ -488,11 +483,12 @@ impl<T: Scalar> LdlFactor<T> {
                 tail[0] = (tail[0] - s) - col[j - 1 - fj] * head[j - 1];
             }
         }
-        for (bj, &di) in b.iter_mut().zip(&self.dinv) {
-            *bj = *bj * di;
-        }
-        // Lᵀ x = y, column-wise from the last.
-        for j in (0..n).rev() {
+    }
+
+    /// Lᵀ x = y in place, column-wise from the last.
+    fn back_substitute(&self, b: &mut [T]) {
+        let (fr, cs) = (&self.first_row, &self.col_start);
+        for j in (0..self.n()).rev() {
             let fj = fr[j];
             let xj = b[j];
             let col = &self.u[cs[j]..cs[j] + (j - fj)];
@@ -510,260 +506,216 @@ impl<T: Scalar> LdlFactor<T> {
     }
 
     /// The pivots D.
-    pub fn diagonal(&self) -> &[T] {
+    #[cfg(test)]
+    pub(crate) fn diagonal(&self) -> &[T] {
         &self.d
+    }
+}
+
+/// The factorisation of one matrix at a time (f64, Complex64).
+impl<T: Scalar<Lane = T>> LdlFactor<T> {
+    /// A = L D Lᵀ without pivoting. A pivot that is exactly zero or not finite
+    /// is an error carrying its index (a caller with a shift can nudge it).
+    pub fn factor(a: &SkylineMatrix<T>) -> Result<Self, LinalgError> {
+        let mut f = Self::workspace(a);
+        f.refactor(a)?;
+        Ok(f)
+    }
+
+    /// Factorises `a` into this storage; `a` must have the same profile.
+    /// After an error the factor is unusable until a later success.
+    pub(crate) fn refactor(&mut self, a: &SkylineMatrix<T>) -> Result<(), LinalgError> {
+        check_same_profile(&self.first_row, &a.first_row)?;
+        let [failure] = self.factor_checked(|p| a.vals[p]);
+        self.outcome(failure)
+    }
+
+    /// Factorises Σ c_t B_t into this storage without forming it separately.
+    #[cfg(test)]
+    pub(crate) fn refactor_combination(
+        &mut self,
+        terms: &[(T, &SkylineMatrix<f64>)],
+    ) -> Result<(), LinalgError> {
+        check_terms(terms)?;
+        check_same_profile(&self.first_row, &terms[0].1.first_row)?;
+        self.refactor_combination_unchecked(terms)
+    }
+
+    /// As `refactor_combination`, the profiles already known to agree.
+    pub(crate) fn refactor_combination_unchecked(
+        &mut self,
+        terms: &[(T, &SkylineMatrix<f64>)],
+    ) -> Result<(), LinalgError> {
+        let [failure] = self.factor_combination(terms);
+        self.outcome(failure)
+    }
+
+    /// The factor is usable only after a factorisation without failure.
+    fn outcome(&mut self, failure: Option<LinalgError>) -> Result<(), LinalgError> {
+        self.valid = failure.is_none();
+        failure.map_or(Ok(()), Err)
+    }
+}
+
+impl<T: Scalar<Lane = f64>> LdlFactor<T> {
+    /// Negative pivots of each of the first `L` lanes, in one pass: by
+    /// Sylvester's law of inertia, the number of negative eigenvalues of the
+    /// lane's matrix.
+    fn negative_pivots_per_lane<const L: usize>(&self) -> [usize; L] {
+        let mut negative = [0; L];
+        for d in &self.d {
+            for (l, count) in negative.iter_mut().enumerate() {
+                *count += usize::from(d.lane(l) < 0.0);
+            }
+        }
+        negative
     }
 }
 
 impl LdlFactor<f64> {
     /// Number of negative pivots: by Sylvester's law of inertia, the number of
     /// negative eigenvalues of the factorised matrix.
-    pub fn negative_pivots(&self) -> usize {
-        self.d.iter().filter(|&&x| x < 0.0).count()
+    pub(crate) fn negative_pivots(&self) -> usize {
+        let [negative] = self.negative_pivots_per_lane();
+        negative
     }
 }
 
-/// `L` factorisations K − s_l M of one profile in a single sweep, lane `l` for
-/// shift `s_l`. Over a narrow profile one sweep is bound by the latency of the
-/// pivot recurrence, so a few independent lanes cost little more than one (four
-/// lanes about 1.7 times one); the eigensolver advances several modes at once.
-#[derive(Debug, Clone)]
-pub(crate) struct ShiftLanes<const L: usize> {
-    first_row: Vec<usize>,
-    col_start: Vec<usize>,
-    /// Column j: U = Lᵀ in rows first_row[j]..j per lane (the diagonal slot unused).
-    u: Vec<[f64; L]>,
-    dinv: Vec<[f64; L]>,
-    negative: [usize; L],
-}
-
-impl<const L: usize> ShiftLanes<L> {
-    pub(crate) fn new(a: &SkylineMatrix<f64>) -> Self {
-        Self {
-            first_row: a.first_row.clone(),
-            col_start: a.col_start.clone(),
-            u: vec![[0.0; L]; a.nnz()],
-            dinv: vec![[0.0; L]; a.n()],
-            negative: [0; L],
-        }
-    }
-
-    /// Factorises K − shifts[l] M in every lane (K and M with this profile);
-    /// returns the first failing pivot of each lane. A failed lane's values are
-    /// garbage, the other lanes are unaffected.
-    pub(crate) fn factor(
+impl<const L: usize> LdlFactor<Lanes<L>> {
+    /// Factorises K − shifts[l] M in lane l (K and M with this profile), and
+    /// returns the first failing pivot of each lane. A failed lane's values
+    /// are garbage, the other lanes are unaffected and can be solved with.
+    pub(crate) fn factor_shifts(
         &mut self,
         k: &SkylineMatrix<f64>,
         m: &SkylineMatrix<f64>,
         shifts: &[f64; L],
     ) -> [Option<LinalgError>; L] {
-        debug_assert!(k.first_row == self.first_row && m.first_row == self.first_row);
-        let fr = &self.first_row;
-        let cs = &self.col_start;
-        let n = fr.len();
-        // Columns of height ≤ 4 take a straight-line path over a window of the
-        // three rows above the diagonal, with the entries it needs from the two
-        // previous columns kept in registers: p1 = U(c−1, c) and p2 = U(c−2, c)
-        // of the previous columns c, and the last three reciprocal pivots.
-        let zero = [0.0; L];
-        let (mut p1_jm2, mut p1_jm1, mut p2_jm1) = (zero, zero, zero);
-        let (mut r3, mut r2, mut r1) = (zero, zero, zero);
-        for j in 0..n {
-            let fj = fr[j];
-            let h = j - fj;
-            let base = cs[j];
-            let kc = &k.vals[base..=base + h];
-            let mc = &m.vals[base..=base + h];
-            let a = |t: usize| -> [f64; L] { std::array::from_fn(|l| kc[t] - shifts[l] * mc[t]) };
-            if j >= 3 && h <= 3 {
-                // Window position w holds row j − 3 + w; rows above fj are zero.
-                let (g0, a1, a2) = match h {
-                    3 => (a(0), a(1), a(2)),
-                    2 => (zero, a(0), a(1)),
-                    1 => (zero, zero, a(0)),
-                    _ => (zero, zero, zero),
-                };
-                let mut g1 = zero;
-                let mut g2 = zero;
-                let mut u = [zero; 3];
-                let mut dj = a(h);
-                for l in 0..L {
-                    g1[l] = a1[l] - p1_jm2[l] * g0[l];
-                    g2[l] = (a2[l] - p2_jm1[l] * g0[l]) - p1_jm1[l] * g1[l];
-                    u[0][l] = g0[l] * r3[l];
-                    u[1][l] = g1[l] * r2[l];
-                    u[2][l] = g2[l] * r1[l];
-                    dj[l] = ((dj[l] - u[0][l] * g0[l]) - u[1][l] * g1[l]) - (g2[l] * g2[l]) * r1[l];
-                }
-                let inv: [f64; L] = std::array::from_fn(|l| 1.0 / dj[l]);
-                let col = &mut self.u[base..base + h];
-                match h {
-                    3 => {
-                        col[0] = u[0];
-                        col[1] = u[1];
-                        col[2] = u[2];
-                    }
-                    2 => {
-                        col[0] = u[1];
-                        col[1] = u[2];
-                    }
-                    1 => col[0] = u[2],
-                    _ => {}
-                }
-                self.dinv[j] = inv;
-                (p1_jm2, p1_jm1, p2_jm1) = (p1_jm1, u[2], u[1]);
-                (r3, r2, r1) = (r2, r1, inv);
-                continue;
-            }
-            let (prev, rest) = self.u.split_at_mut(base);
-            let col = &mut rest[..=h];
-            // g_t = a_t − Σ U g over the rows shared with column fj + t.
-            for t in 0..h {
-                let mut g = a(t);
-                let i = fj + t;
-                let fi = fr[i];
-                let lo = fi.max(fj);
-                if lo < i {
-                    let ci = &prev[cs[i] + (lo - fi)..cs[i] + (i - fi)];
-                    let mut s = [0.0; L];
-                    for (x, y) in ci.iter().zip(&col[lo - fj..t]) {
-                        for l in 0..L {
-                            s[l] += x[l] * y[l];
-                        }
-                    }
-                    for l in 0..L {
-                        g[l] -= s[l];
-                    }
-                }
-                col[t] = g;
-            }
-            let mut dj = a(h);
-            if h > 0 {
-                let (last, rest) = col[..h].split_last_mut().expect("h > 0");
-                let mut s = [0.0; L];
-                for (gv, di) in rest.iter_mut().zip(&self.dinv[fj..j - 1]) {
-                    for l in 0..L {
-                        let uij = gv[l] * di[l];
-                        s[l] += uij * gv[l];
-                        gv[l] = uij;
-                    }
-                }
-                let di = self.dinv[j - 1];
-                for l in 0..L {
-                    let gl = last[l];
-                    dj[l] = (dj[l] - s[l]) - (gl * gl) * di[l];
-                    last[l] = gl * di[l];
-                }
-            }
-            let inv: [f64; L] = std::array::from_fn(|l| 1.0 / dj[l]);
-            self.dinv[j] = inv;
-            let entry = |r: usize| if r >= fj { col[r - fj] } else { zero };
-            let p1 = if j >= 1 { entry(j - 1) } else { zero };
-            let p2 = if j >= 2 { entry(j - 2) } else { zero };
-            (p1_jm2, p1_jm1, p2_jm1) = (p1_jm1, p1, p2);
-            (r3, r2, r1) = (r2, r1, inv);
-        }
-        // Inertia and failures from the reciprocals, off the critical path: a
-        // zero pivot has an infinite reciprocal, a non-finite one zero or NaN.
-        let mut negative = [0usize; L];
-        let mut first_bad = [usize::MAX; L];
-        for (j, inv) in self.dinv.iter().enumerate() {
-            for l in 0..L {
-                negative[l] += usize::from(inv[l] < 0.0);
-                if !(inv[l].abs() < f64::INFINITY && inv[l] != 0.0) && first_bad[l] == usize::MAX {
-                    first_bad[l] = j;
-                }
-            }
-        }
-        self.negative = negative;
-        std::array::from_fn(|l| {
-            let (index, inv) = (first_bad[l], self.dinv.get(first_bad[l]).map(|v| v[l]));
-            match inv {
-                None => None,
-                Some(v) if v.is_infinite() => Some(LinalgError::ZeroPivot { index }),
-                Some(_) => Some(LinalgError::NonFinite { index }),
-            }
-        })
+        let minus = Lanes(shifts.map(|s| -s));
+        let failures = self.factor_combination(&[(Lanes::splat(1.0), k), (minus, m)]);
+        self.valid = true;
+        failures
     }
 
     /// Negative pivots of each lane's last factorisation.
     pub(crate) fn negative_pivots(&self) -> [usize; L] {
-        self.negative
+        self.negative_pivots_per_lane()
+    }
+}
+
+/// What a short column needs from the two columns before it, kept in
+/// registers across the sweep: p1 = U(c−1, c) and p2 = U(c−2, c) of the
+/// previous columns c, and the last three reciprocal pivots.
+struct Window<T> {
+    p1_jm2: T,
+    p1_jm1: T,
+    p2_jm1: T,
+    r3: T,
+    r2: T,
+    r1: T,
+}
+
+impl<T: Scalar> Window<T> {
+    fn new() -> Self {
+        let zero = T::zero();
+        Self {
+            p1_jm2: zero,
+            p1_jm1: zero,
+            p2_jm1: zero,
+            r3: zero,
+            r2: zero,
+            r1: zero,
+        }
     }
 
-    /// Lane l of `b` becomes (K − s_l M)⁻¹ times lane l of `b`.
-    pub(crate) fn solve_in_place(&self, b: &mut [[f64; L]]) {
-        let n = self.dinv.len();
-        assert_eq!(b.len(), n);
-        let fr = &self.first_row;
-        let cs = &self.col_start;
-        for j in 1..n {
-            let fj = fr[j];
-            let h = j - fj;
-            let (head, tail) = b.split_at_mut(j);
-            let col = &self.u[cs[j]..cs[j] + h];
-            if h > 0 {
-                let (c_last, c_rest) = col.split_last().expect("h > 0");
-                let mut s = [0.0; L];
-                for (c, zi) in c_rest.iter().zip(&head[fj..j - 1]) {
-                    for l in 0..L {
-                        s[l] += c[l] * zi[l];
-                    }
-                }
-                let zl = head[j - 1];
-                let z = &mut tail[0];
-                for l in 0..L {
-                    z[l] = (z[l] - s[l]) - c_last[l] * zl[l];
-                }
-            }
+    /// Column j ≥ 3 of height h = `g.len()` ≤ 3, entry t of its stored part
+    /// `a(t)`, over the window of the three rows above the diagonal (rows
+    /// above the column's first are zero): writes U_ij into `g` and returns
+    /// the pivot D_j.
+    #[inline(always)]
+    fn short_column(&mut self, g: &mut [T], a: impl Fn(usize) -> T) -> T {
+        let zero = T::zero();
+        let h = g.len();
+        let (g0, a1, a2) = match h {
+            3 => (a(0), a(1), a(2)),
+            2 => (zero, a(0), a(1)),
+            1 => (zero, zero, a(0)),
+            _ => (zero, zero, zero),
+        };
+        let a_jj = a(h);
+        let g1 = a1 - self.p1_jm2 * g0;
+        let g2 = (a2 - self.p2_jm1 * g0) - self.p1_jm1 * g1;
+        let (u0, u1, u2) = (g0 * self.r3, g1 * self.r2, g2 * self.r1);
+        let dj = ((a_jj - u0 * g0) - u1 * g1) - (g2 * g2) * self.r1;
+        match g {
+            [x, y, z] => (*x, *y, *z) = (u0, u1, u2),
+            [y, z] => (*y, *z) = (u1, u2),
+            [z] => *z = u2,
+            _ => {}
         }
-        for (bj, di) in b.iter_mut().zip(&self.dinv) {
-            for l in 0..L {
-                bj[l] *= di[l];
-            }
-        }
-        for j in (1..n).rev() {
-            let fj = fr[j];
-            let h = j - fj;
-            let (head, tail) = b.split_at_mut(j);
-            let xj = tail[0];
-            let col = &self.u[cs[j]..cs[j] + h];
-            for (bi, c) in head[fj..].iter_mut().zip(col) {
-                for l in 0..L {
-                    bi[l] -= c[l] * xj[l];
-                }
-            }
+        (self.p1_jm2, self.p1_jm1, self.p2_jm1) = (self.p1_jm1, u2, u1);
+        dj
+    }
+
+    /// Takes p1 and p2 from column j (its U values `g` from row `fj` on),
+    /// factorised by the general path.
+    #[inline(always)]
+    fn after_tall_column(&mut self, g: &[T], fj: usize, j: usize) {
+        let zero = T::zero();
+        let entry = |r: usize| if r >= fj { g[r - fj] } else { zero };
+        let p1 = if j >= 1 { entry(j - 1) } else { zero };
+        let p2 = if j >= 2 { entry(j - 2) } else { zero };
+        (self.p1_jm2, self.p1_jm1, self.p2_jm1) = (self.p1_jm1, p1, p2);
+    }
+
+    #[inline(always)]
+    fn push_reciprocal(&mut self, inv: T) {
+        (self.r3, self.r2, self.r1) = (self.r2, self.r1, inv);
+    }
+}
+
+/// General path, first half: g_i = a_ij − Σ_k U_ki g_k over the rows k from
+/// max(f_i, f_j) to i − 1 that column i shares with column j (so g_i = D_i U_ij),
+/// for the rows i of `g` below its first; `prev` holds the finished columns.
+#[inline(always)]
+fn eliminate_shared_rows<T: Scalar>(
+    prev: &[T],
+    g: &mut [T],
+    first_row: &[usize],
+    col_start: &[usize],
+    fj: usize,
+) {
+    for i in (fj + 1)..(fj + g.len()) {
+        let fi = first_row[i];
+        let lo = fi.max(fj);
+        if lo < i {
+            let ci = &prev[col_start[i] + (lo - fi)..col_start[i] + (i - fi)];
+            let (gk, gi) = g.split_at_mut(i - fj);
+            gi[0] -= dot(ci, &gk[lo - fj..]);
         }
     }
 }
 
-impl SkylineMatrix<f64> {
-    /// Lane l of y = A times lane l of x.
-    pub(crate) fn mul_lanes_into<const L: usize>(&self, x: &[[f64; L]], y: &mut [[f64; L]]) {
-        let n = self.n();
-        assert_eq!(x.len(), n);
-        assert_eq!(y.len(), n);
-        y.fill([0.0; L]);
-        for j in 0..n {
-            let f = self.first_row[j];
-            let col = &self.vals[self.col_start[j]..self.col_start[j + 1]];
-            let (off, diag) = col.split_at(j - f);
-            let xj = x[j];
-            let mut s = [0.0; L];
-            for l in 0..L {
-                s[l] = diag[0] * xj[l];
-            }
-            for ((yi, &a), xi) in y[f..j].iter_mut().zip(off).zip(&x[f..j]) {
-                for l in 0..L {
-                    s[l] += a * xi[l];
-                    yi[l] += a * xj[l];
-                }
-            }
-            for l in 0..L {
-                y[j][l] += s[l];
-            }
+/// General path, second half: U_ij = g_i / D_i (`dinv` the reciprocal pivots
+/// of the rows of `g`) and the pivot D_j = a_jj − Σ U_ij g_i, returned. The
+/// term of row j − 1, which waits for the previous pivot, comes last (a
+/// shorter latency chain).
+#[inline(always)]
+fn scale_rows_and_pivot<T: Scalar>(g: &mut [T], a_jj: T, dinv: &[T]) -> T {
+    let mut d = a_jj;
+    if let Some((last, rest)) = g.split_last_mut() {
+        let mut s = T::zero();
+        for (gv, &di) in rest.iter_mut().zip(dinv) {
+            let uij = *gv * di;
+            s += uij * *gv;
+            *gv = uij;
         }
+        let gl = *last;
+        let di = dinv[dinv.len() - 1];
+        d = (d - s) - (gl * gl) * di;
+        *last = gl * di;
     }
+    d
 }
 
 #[cfg(test)]
@@ -772,24 +724,8 @@ mod tests {
     use nalgebra::{DMatrix, DVector};
     use num_complex::Complex64;
 
-    /// Small deterministic generator (splitmix64) for test matrices.
-    struct Rng(u64);
-    impl Rng {
-        fn next_u64(&mut self) -> u64 {
-            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = self.0;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            z ^ (z >> 31)
-        }
-        /// Uniform in [-1, 1).
-        fn uniform(&mut self) -> f64 {
-            (self.next_u64() >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-        }
-        fn below(&mut self, k: usize) -> usize {
-            (self.next_u64() % k as u64) as usize
-        }
-    }
+    // Small deterministic generator for test matrices.
+    use crate::linalg::splitmix::SplitMix64 as Rng;
 
     /// A profile with mostly height 1..=4 and a few tall columns.
     fn random_profile(rng: &mut Rng, n: usize) -> Vec<usize> {
@@ -1079,11 +1015,11 @@ mod tests {
             let k = random_real(&mut rng, profile.clone(), 3.0);
             let m = random_real(&mut rng, profile, 3.0);
             let shifts = [0.0, 0.4, -0.9, 1.7];
-            let mut lanes = ShiftLanes::<4>::new(&k);
-            let errors = lanes.factor(&k, &m, &shifts);
-            let mut rhs = vec![[0.0; 4]; n];
+            let mut lanes = LdlFactor::<Lanes<4>>::workspace(&k);
+            let errors = lanes.factor_shifts(&k, &m, &shifts);
+            let mut rhs = vec![Lanes([0.0; 4]); n];
             for row in rhs.iter_mut() {
-                for v in row.iter_mut() {
+                for v in row.0.iter_mut() {
                     *v = rng.uniform();
                 }
             }
@@ -1104,7 +1040,7 @@ mod tests {
                     assert!((row[l] - w).abs() <= 1e-9 * scale, "n={n} lane {l}");
                 }
             }
-            let mut y = vec![[0.0; 4]; n];
+            let mut y = vec![Lanes([0.0; 4]); n];
             k.mul_lanes_into(&rhs, &mut y);
             for l in 0..4 {
                 let b: Vec<f64> = rhs.iter().map(|r| r[l]).collect();
@@ -1124,8 +1060,8 @@ mod tests {
             k.add(j, j, (j + 1) as f64);
             m.add(j, j, 1.0);
         }
-        let mut lanes = ShiftLanes::<4>::new(&k);
-        let errors = lanes.factor(&k, &m, &[2.0, 2.5, f64::NAN, 0.0]);
+        let mut lanes = LdlFactor::<Lanes<4>>::workspace(&k);
+        let errors = lanes.factor_shifts(&k, &m, &[2.0, 2.5, f64::NAN, 0.0]);
         assert_eq!(errors[0], Some(LinalgError::ZeroPivot { index: 1 }));
         assert_eq!(errors[1], None);
         assert_eq!(errors[2], Some(LinalgError::NonFinite { index: 0 }));
