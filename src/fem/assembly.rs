@@ -7,7 +7,7 @@ use super::beam::{bending_stiffness, consistent_mass, geometric_stiffness, shape
 use super::damper::{damper_matrices, DamperMatrices};
 use super::mesh::Mesh;
 use super::FemError;
-use crate::linalg::skyline::SkylineMatrix;
+use crate::linalg::skyline::{profile_from_elements, SkylineMatrix};
 use crate::linalg::Scalar;
 use crate::model::{Span, Support};
 
@@ -64,22 +64,13 @@ pub fn assemble_with_ends(
         .map(|d| damper_matrices(&d.damper, d.arm_sign, mesh.messenger_elements))
         .collect();
 
-    // Profile: every DOF of an element couples with every other.
-    let mut first_row: Vec<usize> = (0..dofs.count).collect();
-    let mut touch = |list: &[Option<usize>]| {
-        let lowest = list.iter().flatten().copied().min();
-        if let Some(lo) = lowest {
-            for &d in list.iter().flatten() {
-                first_row[d] = first_row[d].min(lo);
-            }
-        }
-    };
-    for e in 0..mesh.elements() {
-        touch(&element_dofs(&dofs, e));
-    }
-    for local in &dofs.damper {
-        touch(local);
-    }
+    // Profile: every free DOF of an element couples with every other.
+    let free = |list: &[Option<usize>]| list.iter().flatten().copied().collect::<Vec<usize>>();
+    let coupled: Vec<Vec<usize>> = (0..mesh.elements())
+        .map(|e| free(&element_dofs(&dofs, e)))
+        .chain(dofs.damper.iter().map(|local| free(local)))
+        .collect();
+    let first_row = profile_from_elements(dofs.count, coupled.iter().map(Vec::as_slice));
     let mut stiffness = SkylineMatrix::<f64>::from_profile(first_row)?;
     let mut mass = stiffness.clone();
     let mut conductor_mass = stiffness.clone();

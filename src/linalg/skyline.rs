@@ -245,8 +245,7 @@ impl SkylineMatrix<f64> {
 /// element with DOF `j` (or `j` itself).
 ///
 /// # Panics
-/// If an element lists a DOF not below `n`.
-#[cfg(test)]
+/// If an element lists a DOF not below `n` (a defect of the caller's DOF map).
 pub(crate) fn profile_from_elements<'a, I>(n: usize, elements: I) -> Vec<usize>
 where
     I: IntoIterator<Item = &'a [usize]>,
