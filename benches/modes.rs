@@ -1,6 +1,6 @@
 //! All natural modes between 9 and 60 Hz of a 372 m ACSR 240/40 span at
 //! 20 % RTS (about 290 modes, ~7 000 DOFs), meshed for 60 Hz: bare, and with a
-//! thesis damper 1.1 m from each clamp. budget (docs/interfaces.md "Performance budgets"): ≤ 100 ms.
+//! thesis damper 1.1 m from each clamp. Budget (docs/interfaces.md "Performance budgets"): ≤ 100 ms.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;

@@ -1,7 +1,7 @@
 //! One what-if response over the full band (1–7 m/s) on the 372 m ACSR 240/40
 //! span at 20 % RTS with a thesis damper 1.1 m from each clamp
 //! (examples/acsr-240-40-372m.json): the full-span resonance model and the
-//! fast path. budget (docs/interfaces.md "Performance budgets"): ≤ 20 ms.
+//! fast path. Budget (docs/interfaces.md "Performance budgets"): ≤ 2 ms.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
