@@ -62,6 +62,19 @@ pub struct SelfDampingPreset {
     pub n: Exponent,
 }
 
+impl SelfDampingPreset {
+    /// Each exponent [l, m, n]: the one given in `overrides`, else the
+    /// published value or the midpoint of the published range; an error for
+    /// one the source leaves open and the caller did not give.
+    pub fn exponents(&self, overrides: ExponentOverrides) -> [Result<f64, AeolianError>; 3] {
+        [
+            resolve_exponent(self, "l", self.l, overrides.l),
+            resolve_exponent(self, "m", self.m, overrides.m),
+            resolve_exponent(self, "n", self.n, overrides.n),
+        ]
+    }
+}
+
 impl PowerLaw {
     /// A preset with coefficient k (measured, or [`default_k`]). A range
     /// resolves to its midpoint and an unpublished exponent must be given in
@@ -72,11 +85,12 @@ impl PowerLaw {
         overrides: ExponentOverrides,
     ) -> Result<Self, AeolianError> {
         require_positive("self-damping coefficient k", k)?;
+        let [l, m, n] = preset.exponents(overrides);
         Ok(Self {
             k,
-            l: resolve_exponent(preset, "l", preset.l, overrides.l)?,
-            m: resolve_exponent(preset, "m", preset.m, overrides.m)?,
-            n: resolve_exponent(preset, "n", preset.n, overrides.n)?,
+            l: l?,
+            m: m?,
+            n: n?,
         })
     }
 

@@ -10,8 +10,9 @@ use super::case::{
 use super::error::join;
 use super::resolver::{known_list, Resolver};
 use crate::aeolian::response::ClampKind;
-use crate::aeolian::self_damping::{Exponent, SelfDampingPreset};
+use crate::aeolian::self_damping::{Exponent, ExponentOverrides, SelfDampingPreset};
 use crate::aeolian::wind::PowerCurve;
+use crate::aeolian::AeolianError;
 use crate::catalogue::{Catalogue, CIGRE, FOTI_MARTINELLI_2018};
 use crate::fem::mesh::MeshSpec;
 use crate::model::standards::{
@@ -359,31 +360,33 @@ fn power_law(
     let before = p.error_count();
     check_power_law_overrides(s, path, p);
     let law = preset.id.as_str();
-    let mut exponent = |name: &str, given: Option<f64>, published: Exponent| -> f64 {
-        if let Some(v) = given {
-            return v;
-        }
-        match (published.preset_value(), published) {
-            (Some(mid), Exponent::Range { low, high }) => {
-                p.assume(format!(
-                    "{}: not given, {mid} assumed (midpoint of the range [{low}, {high}] of {law})",
-                    join(path, name)
-                ));
-                mid
+    let given = [s.l, s.m, s.n];
+    let published = [preset.l, preset.m, preset.n];
+    let resolved = preset.exponents(ExponentOverrides {
+        l: s.l,
+        m: s.m,
+        n: s.n,
+    });
+    let mut exponents = [f64::NAN; 3];
+    for (i, name) in ["l", "m", "n"].into_iter().enumerate() {
+        match &resolved[i] {
+            Ok(v) => {
+                if let (None, Exponent::Range { low, high }) = (given[i], published[i]) {
+                    p.assume(format!(
+                        "{}: not given, {v} assumed (midpoint of the range [{low}, {high}] of {law})",
+                        join(path, name)
+                    ));
+                }
+                exponents[i] = *v;
             }
-            (Some(v), _) => v,
-            (None, _) => {
-                p.push(
-                    join(path, name),
-                    format!("the law {law} leaves the exponent {name} open: give a value"),
-                );
-                f64::NAN
-            }
+            Err(AeolianError::MissingExponent { .. }) => p.push(
+                join(path, name),
+                format!("the law {law} leaves the exponent {name} open: give a value"),
+            ),
+            Err(e) => p.push(join(path, name), e.to_string()),
         }
-    };
-    let l = exponent("l", s.l, preset.l);
-    let m = exponent("m", s.m, preset.m);
-    let n = exponent("n", s.n, preset.n);
+    }
+    let [l, m, n] = exponents;
     let k = s.k.or_else(|| default_k(path, conductor, p));
     if p.error_count() != before {
         return None;
