@@ -1,8 +1,11 @@
-//! Aeolian layer: the per-metre physics the energy balance is built from — wind
-//! power input, conductor self-damping, bending stress and strain near a clamp,
-//! and fatigue life (docs/physics.md §5, §6, §8).
-//! Everything here is a pure function of SI quantities; meshes, modes and dampers
-//! live in `fem`, and the energy balance combines these laws loop by loop.
+//! Aeolian layer: the per-metre laws — wind power input (`wind`), conductor
+//! self-damping (`self_damping`), bending stress and strain near a clamp
+//! (`strain`), fatigue (`fatigue`, `life`) — and the energy balance that
+//! combines them on the structural response (`balance`; the full-span model
+//! `resonance` and the fast path `fast`, both reporting through `response`)
+//! (docs/physics.md §5–8). Pure functions of model types in SI units: the
+//! settings arrive resolved (`settings`), and nothing here reads a file or
+//! knows a JSON path; meshes, modes and end models are `fem`'s.
 
 pub mod balance;
 pub mod fast;

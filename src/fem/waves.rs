@@ -1,6 +1,6 @@
 //! Free waves of the tensioned beam: the dispersion relation EI k⁴ + T k² = m ω²
 //! (docs/physics.md §2). Used to size the mesh (loop length at the top frequency)
-//! and, later, for exact semi-infinite terminations.
+//! and by the end models' exact semi-infinite terminations.
 
 /// Propagating and evanescent wavenumbers (k₁, k₂) in rad/m at ω.
 /// Written without cancellation: k₁² = 2mω² / (T + √(T² + 4EImω²)).
