@@ -2,7 +2,8 @@
 //! aeolian vibration never bends an overhead conductor past its fatigue limit.
 //!
 //! Layers, lowest first; each uses only those listed before it (a test,
-//! `tests/layers`, holds the physics free of the input layer, JSON and files):
+//! `tests/physics/layers.rs`, holds the arrows, and the physics free of the
+//! input layer, JSON and files):
 //! - [`model`]: the resolved span in SI units, placement geometry, and every
 //!   fixed constant ([`model::standards`]).
 //! - [`linalg`]: skyline LDLᵀ (real and complex) and the interval eigensolver.

@@ -17,7 +17,7 @@
 //! compute in one call.
 //!
 //! Requests are resolved by the input layer's loaders ([`input::load_case`],
-//! [`input::response_case`], [`input::load_optimisation`]); nothing here
+//! [`input::load_response`], [`input::load_optimisation`]); nothing here
 //! reads a JSON path.
 
 use crate::aeolian::fast::{band_grid, FastModel};
@@ -60,8 +60,10 @@ pub enum OperationError {
 /// What failed inside a computation.
 #[derive(Debug, thiserror::Error)]
 pub enum ComputeFailure {
+    /// The structural model or an aeolian law failed.
     #[error(transparent)]
-    Response(#[from] ResponseError),
+    Model(#[from] ResponseError),
+    /// The optimiser's global search failed.
     #[error("{0}")]
     Search(String),
 }
@@ -69,7 +71,7 @@ pub enum ComputeFailure {
 impl OperationError {
     /// A physics error caused by what the user asked for becomes a field
     /// error at `path`; anything else is a failed computation.
-    fn from_fem(e: impl Into<ResponseError>, path: &str) -> Self {
+    fn from_compute(e: impl Into<ResponseError>, path: &str) -> Self {
         match e.into() {
             ResponseError::Fem(
                 e @ (FemError::MeshTooLarge { .. } | FemError::SingularDamper { .. }),
@@ -77,7 +79,7 @@ impl OperationError {
                 path,
                 e.to_string(),
             )])),
-            other => OperationError::Compute(ComputeFailure::Response(other)),
+            other => OperationError::Compute(ComputeFailure::Model(other)),
         }
     }
 }
@@ -164,7 +166,7 @@ impl PreparedModes {
     /// Natural frequencies of the coupled span.
     pub fn compute(self) -> Result<ModesOutput, OperationError> {
         let solution = span_modes(&self.span, self.range, &self.mesh)
-            .map_err(|e| OperationError::from_fem(e, "modes"))?;
+            .map_err(|e| OperationError::from_compute(e, "modes"))?;
         let mut assumptions = self.assumptions;
         assumptions.push(format!(
             "mesh used: {} conductor elements ({} per loop at {:.3} Hz, graded at clamps), {} elements per messenger arm",
@@ -234,7 +236,7 @@ impl PreparedImpedance {
         let request = self.request;
         let grid = frequency_grid(request.from_hz, request.to_hz, request.points);
         let points = lab_impedance(&request.damper, &grid, IMPEDANCE_MESSENGER_ELEMENTS)
-            .map_err(|e| OperationError::from_fem(e, "damper"))?;
+            .map_err(|e| OperationError::from_compute(e, "damper"))?;
         Ok(ImpedanceOutput {
             damper: request.damper.id.clone(),
             points,
@@ -406,11 +408,11 @@ impl PreparedResponse {
                     self.case.response_points
                 ));
                 let model = FastModel::new(span, &self.mesh)
-                    .map_err(|e| OperationError::from_fem(e, "wind.speed_m_s"))?;
+                    .map_err(|e| OperationError::from_compute(e, "wind.speed_m_s"))?;
                 let grid = band_grid(&self.settings, self.case.response_points);
                 let response = model
                     .response(&self.settings, &grid, &self.numbers)
-                    .map_err(|e| OperationError::from_fem(e, "wind.speed_m_s"))?;
+                    .map_err(|e| OperationError::from_compute(e, "wind.speed_m_s"))?;
                 Ok(ModelResponse {
                     response,
                     dofs: model.dofs(),
@@ -423,13 +425,13 @@ impl PreparedResponse {
     /// Every resonance of the coupled span, with the modes they came from.
     fn full_response(&self, span: &Span) -> Result<(SpanResponse, ModalSolution), OperationError> {
         full_response_with_system(span, &self.settings, &self.mesh, &self.numbers)
-            .map_err(|e| OperationError::from_fem(e, "wind.speed_m_s"))
+            .map_err(|e| OperationError::from_compute(e, "wind.speed_m_s"))
     }
 
     /// The envelope at the worst resonance of the full model, reusing the
     /// case's response when the full model gave it.
     fn envelope(&self, damped: &ModelResponse) -> Result<Option<Envelope>, OperationError> {
-        let fem = |e| OperationError::from_fem(e, "wind.speed_m_s");
+        let fem = |e| OperationError::from_compute(e, "wind.speed_m_s");
         match &damped.full {
             Some(solution) => worst_envelope(solution, &damped.response).map_err(fem),
             None => {
@@ -575,7 +577,7 @@ impl PreparedOptimisation {
         let result =
             crate::optimise::optimise(self.problem, cancel, on_progress).map_err(|e| match e {
                 EvalError::Cancelled => OperationError::Cancelled,
-                EvalError::Response(f) => OperationError::from_fem(f, "search"),
+                EvalError::Response(f) => OperationError::from_compute(f, "search"),
                 EvalError::Search(s) => OperationError::Compute(ComputeFailure::Search(s)),
             })?;
         assumptions.extend(result.notes.iter().cloned());

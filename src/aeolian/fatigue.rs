@@ -6,9 +6,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::{require_non_negative, require_positive, AeolianError, AluminiumLayers};
-
-/// Mean hours in a year (365.25 days).
-pub(crate) const HOURS_PER_YEAR: f64 = 8766.0;
+use crate::model::standards::HOURS_PER_YEAR;
 
 /// A two-branch S–N curve σ_a = A·N^(−b) (σ_a in MPa, zero-to-peak).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

@@ -125,12 +125,13 @@ fn resolve_exponent(
 }
 
 /// k = D_mm/√(m·RTS_kN), the normalisation RTE's open-source tools use when no
-/// measured k exists. The caller must report that k was defaulted.
-pub fn default_k(diameter_mm: f64, mass_kg_m: f64, rts_kn: f64) -> Result<f64, AeolianError> {
-    let d = require_positive("conductor diameter (mm)", diameter_mm)?;
+/// measured k exists, from D in m, m in kg/m and the RTS in N. The caller
+/// must report that k was defaulted.
+pub fn default_k(diameter_m: f64, mass_kg_m: f64, rts_n: f64) -> Result<f64, AeolianError> {
+    let d = require_positive("conductor diameter (m)", diameter_m)?;
     let m = require_positive("conductor mass (kg/m)", mass_kg_m)?;
-    let rts = require_positive("rated tensile strength (kN)", rts_kn)?;
-    require_positive("the default k", d / (m * rts).sqrt())
+    let rts = require_positive("rated tensile strength (N)", rts_n)?;
+    require_positive("the default k", d * 1000.0 / (m * rts / 1000.0).sqrt())
 }
 
 /// Foti & Martinelli (2018) self-damping: micro-slip where the curvature stays

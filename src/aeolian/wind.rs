@@ -8,9 +8,7 @@ use std::sync::OnceLock;
 use serde::Serialize;
 
 use super::{require_non_negative, AeolianError};
-
-/// Reference turbulence intensity of the CIGRE turbulence factor β.
-pub(crate) const TURBULENCE_REFERENCE: f64 = 0.09;
+use crate::model::standards::TURBULENCE_REFERENCE;
 
 /// CIGRE polynomial fnc(x), x = Y_zp/D, highest power first (Foti & Martinelli 2018).
 pub(crate) const CIGRE_COEFFICIENTS_HIGH_TO_LOW: [f64; 4] = [-99.73, 101.62, 0.1627, 0.2256];

@@ -5,12 +5,10 @@
 
 use super::damper::{clamp_dynamic_stiffness, damper_matrices};
 use super::FemError;
+use crate::model::standards::LAB_VELOCITY_M_S;
 use crate::model::Damper;
 use num_complex::Complex64;
 use std::f64::consts::PI;
-
-/// Clamp velocity amplitude at which the laboratory power is quoted.
-pub const LAB_VELOCITY_M_S: f64 = 0.1;
 
 /// One point of the laboratory impedance curve.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]

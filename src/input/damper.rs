@@ -4,7 +4,7 @@
 
 use super::case::{ArmData, DamperData, DamperPlacement, DamperRef};
 use super::error::{index, join};
-use super::resolver::{known_list, Resolver};
+use super::resolver::{known_list, or_root, Resolver};
 use crate::catalogue::Catalogue;
 use crate::model::placement::heavier_arm;
 use crate::model::standards::{
@@ -25,7 +25,7 @@ pub(crate) fn resolve_damper(v: &DamperRef, path: &str, p: &mut Resolver) -> Opt
                 Some(d) => (d, format!("damper \"{id}\"")),
                 None => {
                     p.push(
-                        if path.is_empty() { "damper" } else { path },
+                        or_root(path, "damper"),
                         format!(
                             "unknown damper id \"{id}\"; known ids: {}",
                             known_list(&cat.damper_ids())
@@ -35,14 +35,7 @@ pub(crate) fn resolve_damper(v: &DamperRef, path: &str, p: &mut Resolver) -> Opt
                 }
             }
         }
-        DamperRef::Data(d) => {
-            let label = if path.is_empty() {
-                "damper".to_string()
-            } else {
-                path.to_string()
-            };
-            (&**d, label)
-        }
+        DamperRef::Data(d) => (&**d, or_root(path, "damper").to_string()),
     };
     resolve_damper_data(data, path, &label, p)
 }

@@ -9,9 +9,10 @@ use super::resolver::{dedup, Resolver};
 use crate::model;
 use serde::{Deserialize, Serialize};
 
-pub(crate) const DEFAULT_IMPEDANCE_FROM_HZ: f64 = 5.0;
-pub(crate) const DEFAULT_IMPEDANCE_TO_HZ: f64 = 100.0;
-pub(crate) const DEFAULT_IMPEDANCE_POINTS: usize = 200;
+use crate::model::standards::{
+    IMPEDANCE_FROM_HZ as DEFAULT_IMPEDANCE_FROM_HZ, IMPEDANCE_POINTS as DEFAULT_IMPEDANCE_POINTS,
+    IMPEDANCE_TO_HZ as DEFAULT_IMPEDANCE_TO_HZ,
+};
 pub(crate) const MIN_IMPEDANCE_POINTS: usize = 2;
 pub(crate) const MAX_IMPEDANCE_POINTS: usize = 10_000;
 

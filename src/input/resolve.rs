@@ -27,6 +27,11 @@ use crate::optimise::Problem;
 /// Longest span accepted, far beyond any built (about 5 km).
 pub(crate) const MAX_SPAN_LENGTH_M: f64 = 100_000.0;
 
+/// Most dampers one case may place, far beyond any span's practice: it
+/// bounds the placement and overlap checks (quadratic in the count) before
+/// they run.
+pub(crate) const MAX_CASE_DAMPERS: usize = 64;
+
 /// A case ready for computation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ResolvedCase {
@@ -79,7 +84,18 @@ fn resolve_case_in(case: &Case, p: &mut Resolver) -> Option<ResolvedCase> {
             [Support::Clamped; 2]
         }
     };
-    let (dampers, damper_case_indices) = place_dampers(&case.dampers, length_m, p);
+    let (dampers, damper_case_indices) = if case.dampers.len() > MAX_CASE_DAMPERS {
+        p.push(
+            "dampers",
+            format!(
+                "at most {MAX_CASE_DAMPERS} dampers on one span, got {}",
+                case.dampers.len()
+            ),
+        );
+        (Vec::new(), Vec::new())
+    } else {
+        place_dampers(&case.dampers, length_m, p)
+    };
     let wind = resolve_wind(case.wind.as_ref(), "wind", p);
     let self_damping = resolve_self_damping(
         case.self_damping.as_ref(),

@@ -65,12 +65,12 @@ impl Resolver {
                 if self.errors.is_empty() {
                     self.push(ROOT_PATH, format!("{what} could not be resolved"));
                 }
-                let mut errors: Vec<FieldError> = Vec::new();
-                for e in self.errors {
-                    if !errors.contains(&e) {
-                        errors.push(e);
-                    }
-                }
+                let mut seen = std::collections::HashSet::new();
+                let errors = self
+                    .errors
+                    .into_iter()
+                    .filter(|e| seen.insert((e.path.clone(), e.reason.clone())))
+                    .collect();
                 Err(InputError::Invalid(errors))
             }
         }
@@ -150,6 +150,15 @@ impl Resolver {
     /// An optional value that must be positive when given.
     pub(crate) fn positive_opt(&mut self, path: &str, v: Option<f64>) -> bool {
         v.is_none_or(|v| self.positive(path, v))
+    }
+}
+
+/// `path` itself, or `name` at the root (a request that is only this part).
+pub(crate) fn or_root<'a>(path: &'a str, name: &'a str) -> &'a str {
+    if path.is_empty() {
+        name
+    } else {
+        path
     }
 }
 

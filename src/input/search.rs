@@ -13,7 +13,10 @@ use super::resolver::Resolver;
 use super::settings::{resolve_self_damping, SelfDampingInput};
 use crate::aeolian::fast::band_grid;
 use crate::aeolian::settings::AeolianSettings;
-use crate::model::standards::SEARCH_BAND_POINTS;
+use crate::model::standards::{
+    SEARCH_BAND_POINTS, SEARCH_ITERATIONS, SEARCH_MARGIN, SEARCH_MAX_PER_END, SEARCH_PARTICLES,
+    SEARCH_SEED,
+};
 use crate::model::Damper;
 use crate::optimise::default_distance_m;
 use crate::optimise::objective::ScenarioModel;
@@ -34,7 +37,7 @@ pub(crate) struct SearchInput {
     pub dampers: Option<DamperChoiceInput>,
     pub mirror_ends: Option<bool>,
     /// "search" (default: try both arms toward the tower) or "heavier_outer".
-    pub orientation: Option<Orientation>,
+    pub orientation: Option<String>,
     pub scenarios: Option<ScenarioInput>,
     pub margin: Option<f64>,
     pub seed: Option<u64>,
@@ -91,8 +94,10 @@ pub(crate) fn resolve_search(
     };
     let before = p.error_count();
     let max_per_end = input.max_per_end.unwrap_or_else(|| {
-        p.assume("search.max_per_end: not given, 3 assumed");
-        3
+        p.assume(format!(
+            "search.max_per_end: not given, {SEARCH_MAX_PER_END} assumed"
+        ));
+        SEARCH_MAX_PER_END
     });
     if max_per_end > MAX_PER_END {
         p.push(
@@ -109,27 +114,32 @@ pub(crate) fn resolve_search(
         p.assume("search.mirror_ends: not given, true assumed (end B mirrors end A)");
         true
     });
+    let orientation = orientation(input.orientation.as_deref(), p);
     let margin = input.margin.unwrap_or_else(|| {
-        p.assume("search.margin: not given, 0.1 assumed");
-        0.1
+        p.assume(format!("search.margin: not given, {SEARCH_MARGIN} assumed"));
+        SEARCH_MARGIN
     });
     if !(0.0..1.0).contains(&margin) {
         p.push("search.margin", format!("must lie in [0, 1), got {margin}"));
     }
-    let particles = input.particles.unwrap_or(24);
-    let iterations = input.iterations.unwrap_or(25);
+    let particles = input.particles.unwrap_or(SEARCH_PARTICLES);
+    let iterations = input.iterations.unwrap_or(SEARCH_ITERATIONS);
     if !(4..=500).contains(&particles) {
         p.push("search.particles", "must lie in 4..=500");
     }
     if !(1..=1000).contains(&iterations) {
         p.push("search.iterations", "must lie in 1..=1000");
     }
-    let scenarios = scenarios(
-        &input.scenarios.clone().unwrap_or_default(),
-        resolved,
-        base,
-        p,
-    );
+    let plans = scenario_plans(&input.scenarios.clone().unwrap_or_default(), resolved, p);
+    if p.error_count() != before {
+        return Ok(None);
+    }
+    // Settings only for a search that is otherwise valid, as the optimiser
+    // would build them.
+    let scenarios: Vec<ScenarioModel> = plans
+        .into_iter()
+        .filter_map(|plan| scenario_model(plan, base, resolved, p))
+        .collect();
     if p.error_count() != before {
         return Ok(None);
     }
@@ -142,15 +152,31 @@ pub(crate) fn resolve_search(
             min_spacing_m,
             candidates,
             mirror_ends,
-            orientation: input.orientation.unwrap_or(Orientation::Search),
+            orientation,
             margin,
-            seed: input.seed.unwrap_or(1),
+            seed: input.seed.unwrap_or(SEARCH_SEED),
             particles,
             iterations,
             verify: input.verify.unwrap_or(true),
         },
         scenarios,
     }))
+}
+
+/// Which arm faces the tower: searched (the default) or the heavier
+/// counterweight outward.
+fn orientation(given: Option<&str>, p: &mut Resolver) -> Orientation {
+    match given {
+        None | Some("search") => Orientation::Search,
+        Some("heavier_outer") => Orientation::HeavierOuter,
+        Some(other) => {
+            p.push(
+                "search.orientation",
+                format!("\"search\" or \"heavier_outer\", got \"{other}\""),
+            );
+            Orientation::Search
+        }
+    }
 }
 
 /// The candidate dampers: the models listed, a mass split of a base, or by
@@ -270,14 +296,48 @@ fn default_distance(
     d
 }
 
+/// One scenario before its settings are built.
+struct ScenarioPlan {
+    label: String,
+    tension_n: f64,
+    strouhal: f64,
+    turbulence_intensity: f64,
+    law: SelfDampingInput,
+}
+
 /// The scenarios: the product of the lists, an absent list keeping the
-/// case's value; each with the settings it is judged by.
-fn scenarios(
+/// case's value. A list longer than the whole product may be is refused
+/// before its values are checked one by one.
+fn scenario_plans(
     sc: &ScenarioInput,
     resolved: &ResolvedCase,
-    base: &AeolianSettings,
     p: &mut Resolver,
-) -> Vec<ScenarioModel> {
+) -> Vec<ScenarioPlan> {
+    let lengths = [
+        (
+            "tension_rts_percent",
+            sc.tension_rts_percent.as_ref().map(Vec::len),
+        ),
+        ("strouhal", sc.strouhal.as_ref().map(Vec::len)),
+        (
+            "turbulence_intensity",
+            sc.turbulence_intensity.as_ref().map(Vec::len),
+        ),
+        ("self_damping", sc.self_damping.as_ref().map(Vec::len)),
+    ];
+    let mut too_long = false;
+    for (name, len) in lengths {
+        if let Some(n) = len.filter(|n| *n > MAX_SCENARIOS) {
+            p.push(
+                format!("search.scenarios.{name}"),
+                format!("{n} values: at most {MAX_SCENARIOS} scenarios in all"),
+            );
+            too_long = true;
+        }
+    }
+    if too_long {
+        return Vec::new();
+    }
     let tensions = scenario_tensions(sc.tension_rts_percent.as_deref(), resolved, p);
     let strouhals: Vec<f64> = sc
         .strouhal
@@ -313,25 +373,46 @@ fn scenarios(
         );
         return Vec::new();
     }
-    let mut scenarios = Vec::new();
+    let mut plans = Vec::new();
     for (tension_label, tension_n) in &tensions {
         for st in &strouhals {
             for iv in &turbulences {
                 for law in &laws {
-                    let label = scenario_label(tension_label, *st, *iv, law.law_id());
-                    if let Some(settings) = scenario_settings(base, resolved, *st, *iv, law, p) {
-                        scenarios.push(ScenarioModel {
-                            label,
-                            tension_n: *tension_n,
-                            grid_hz: band_grid(&settings, SEARCH_BAND_POINTS),
-                            settings,
-                        });
-                    }
+                    plans.push(ScenarioPlan {
+                        label: scenario_label(tension_label, *st, *iv, law.law_id()),
+                        tension_n: *tension_n,
+                        strouhal: *st,
+                        turbulence_intensity: *iv,
+                        law: law.clone(),
+                    });
                 }
             }
         }
     }
-    scenarios
+    plans
+}
+
+/// A scenario ready to evaluate: its settings and its search grid.
+fn scenario_model(
+    plan: ScenarioPlan,
+    base: &AeolianSettings,
+    resolved: &ResolvedCase,
+    p: &mut Resolver,
+) -> Option<ScenarioModel> {
+    let settings = scenario_settings(
+        base,
+        resolved,
+        plan.strouhal,
+        plan.turbulence_intensity,
+        &plan.law,
+        p,
+    )?;
+    Some(ScenarioModel {
+        label: plan.label,
+        tension_n: plan.tension_n,
+        grid_hz: band_grid(&settings, SEARCH_BAND_POINTS),
+        settings,
+    })
 }
 
 /// Tensions as a percentage of the RTS, or the case's own.

@@ -8,7 +8,7 @@ use super::case::{
     WindDistribution, WindSpec,
 };
 use super::error::join;
-use super::resolver::{known_list, Resolver};
+use super::resolver::{known_list, or_root, Resolver};
 use crate::aeolian::response::ClampKind;
 use crate::aeolian::self_damping::{Exponent, ExponentOverrides, SelfDampingPreset};
 use crate::aeolian::wind::PowerCurve;
@@ -16,15 +16,13 @@ use crate::aeolian::AeolianError;
 use crate::catalogue::{Catalogue, CIGRE, FOTI_MARTINELLI_2018};
 use crate::fem::mesh::MeshSpec;
 use crate::model::standards::{
-    AEOLIAN_WIND_SPEED_M_S, DEFAULT_STROUHAL, ELEMENTS_PER_HALF_WAVE,
-    EPRI_ENDURANCE_MULTI_LAYER_ZP_PA, EPRI_ENDURANCE_SINGLE_LAYER_ZP_PA, IEEE_STRAIN_LIMIT_PP_UE,
-    MESSENGER_ELEMENTS,
+    AEOLIAN_WIND_SPEED_M_S, DEFAULT_MODE_COUNT, DEFAULT_SELF_DAMPING_LAW, DEFAULT_STROUHAL,
+    DEFAULT_TURBULENCE_INTENSITY, ELEMENTS_PER_HALF_WAVE, EPRI_ENDURANCE_MULTI_LAYER_ZP_PA,
+    EPRI_ENDURANCE_SINGLE_LAYER_ZP_PA, IEEE_STRAIN_LIMIT_PP_UE, MESSENGER_ELEMENTS,
 };
 use serde::Serialize;
 
-pub(crate) const DEFAULT_TURBULENCE_INTENSITY: f64 = 0.0;
-pub(crate) const DEFAULT_SELF_DAMPING_LAW: &str = "kraus-hagedorn-1991";
-pub(crate) const DEFAULT_MODE_COUNT: usize = 10;
+/// Most modes one request may ask for by count.
 pub(crate) const MAX_MODE_COUNT: usize = 10_000;
 
 /// Resolved wind settings.
@@ -98,15 +96,6 @@ pub struct LimitInput {
     pub at_suspension: bool,
     /// Damper clamps count.
     pub at_damper: bool,
-}
-
-/// `path` itself, or `name` at the root (a request that is only this part).
-fn or_root<'a>(path: &'a str, name: &'a str) -> &'a str {
-    if path.is_empty() {
-        name
-    } else {
-        path
-    }
 }
 
 /// Check and default the wind settings (`path`: `"wind"`).
@@ -404,11 +393,7 @@ fn power_law(
 /// and RTS; None otherwise (the aeolian settings then ask for k).
 fn default_k(path: &str, conductor: Option<&ConductorData>, p: &mut Resolver) -> Option<f64> {
     let c = conductor?;
-    let k = crate::aeolian::self_damping::default_k(
-        c.diameter_m? * 1000.0,
-        c.mass_kg_m,
-        c.rts_n? / 1000.0,
-    );
+    let k = crate::aeolian::self_damping::default_k(c.diameter_m?, c.mass_kg_m, c.rts_n?);
     match k {
         Ok(k) => {
             p.assume(format!(
@@ -418,9 +403,15 @@ fn default_k(path: &str, conductor: Option<&ConductorData>, p: &mut Resolver) ->
             Some(k)
         }
         Err(e) => {
+            let value = match e {
+                AeolianError::OutOfRange { value, .. } => value,
+                _ => f64::NAN,
+            };
             p.push(
                 join(path, "k"),
-                format!("the default k = D_mm/sqrt(m·RTS_kN) cannot be used for this conductor ({e}): give k"),
+                format!(
+                    "the default k = D_mm/sqrt(m·RTS_kN) is {value} for this conductor: give k"
+                ),
             );
             None
         }

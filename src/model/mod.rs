@@ -1,7 +1,7 @@
 //! The resolved physical model: what the finite element and aeolian layers
 //! compute on. Everything here is validated, in SI units, with no catalogue
 //! ids and no optional fields the mechanics needs. `input` builds it from a
-//! user's case; nothing below `input` ever sees JSON.
+//! user's case (with the catalogue's records); the physics never sees JSON.
 //!
 //! - [`placement`]: where a damper sits and which way its arms point, the one
 //!   rule the input layer and the optimiser both place dampers by.

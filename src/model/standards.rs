@@ -1,7 +1,11 @@
-//! Every fixed number the product relies on, once, with where it comes from:
-//! published constants (standards, guides, papers) and the numerical defaults
-//! the product chose and validated. Layers import them from here; none
-//! redefines one under another name (docs/physics.md §5, §8, §9).
+//! The fixed numbers the product relies on, once, with where they come from:
+//! published constants (standards, guides, papers) and the defaults the
+//! product chose and validated. Layers import them from here; none redefines
+//! one under another name (docs/physics.md §5, §8, §9). Two kinds of number
+//! live elsewhere on purpose: a law's own coefficient table stays with the
+//! law it defines (the CIGRE and IEC 61897 polynomials in `aeolian::wind`,
+//! the Safe Border Line in `aeolian::fatigue`), and a limit that bounds a
+//! request's work stays with the check that enforces it (`input`).
 
 // ----- Published constants -----
 
@@ -33,6 +37,17 @@ pub(crate) const AEOLIAN_WIND_SPEED_M_S: [f64; 2] = [1.0, 7.0];
 /// Standard gravity (CGPM 1901), used by the H/w tension form.
 pub const STANDARD_GRAVITY_M_S2: f64 = 9.80665;
 
+/// Reference turbulence intensity of the CIGRE turbulence factor
+/// β = (1 + (I_v/0.09)²)^(−1/2) (CIGRE TB 273).
+pub(crate) const TURBULENCE_REFERENCE: f64 = 0.09;
+
+/// Clamp velocity amplitude at which a damper's laboratory power is quoted
+/// (IEC 61897 test practice: 0.1 m/s).
+pub const LAB_VELOCITY_M_S: f64 = 0.1;
+
+/// Mean hours in a year (365.25 days), for fatigue damage per year.
+pub(crate) const HOURS_PER_YEAR: f64 = 8766.0;
+
 // ----- Numerical defaults of this product (validated in tests/) -----
 
 /// Conductor elements per half wave at the top frequency (the mesh
@@ -63,3 +78,26 @@ pub(crate) const DEFAULT_CLAMP_HEIGHT_M: f64 = 0.05;
 
 /// Clamp rotary inertia when null: neglected, as in the thesis.
 pub(crate) const DEFAULT_CLAMP_INERTIA_KG_M2: f64 = 0.0;
+
+/// Turbulence intensity when a case gives none: smooth wind, the most
+/// severe case.
+pub(crate) const DEFAULT_TURBULENCE_INTENSITY: f64 = 0.0;
+
+/// Self-damping law when a case names none (Kraus & Hagedorn 1991).
+pub(crate) const DEFAULT_SELF_DAMPING_LAW: &str = "kraus-hagedorn-1991";
+
+/// Natural frequencies a modes request gives when it asks for no count.
+pub(crate) const DEFAULT_MODE_COUNT: usize = 10;
+
+/// The optimiser's defaults: dampers per end searched, margin below the
+/// limit, particle swarm size and iterations, and the random seed.
+pub(crate) const SEARCH_MAX_PER_END: usize = 3;
+pub(crate) const SEARCH_MARGIN: f64 = 0.1;
+pub(crate) const SEARCH_PARTICLES: usize = 24;
+pub(crate) const SEARCH_ITERATIONS: usize = 25;
+pub(crate) const SEARCH_SEED: u64 = 1;
+
+/// A damper impedance curve's default band and frequency count.
+pub(crate) const IMPEDANCE_FROM_HZ: f64 = 5.0;
+pub(crate) const IMPEDANCE_TO_HZ: f64 = 100.0;
+pub(crate) const IMPEDANCE_POINTS: usize = 200;

@@ -37,7 +37,8 @@ pub enum DamperModel {
     Custom(Damper),
 }
 
-/// A damper as a case entry (docs/interfaces.md "Interfaces"), ready to paste into a case.
+/// A damper as a case entry (docs/interfaces.md "optimisation request/result"),
+/// ready to paste into a case.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct DamperEntry {
     pub damper: DamperModel,

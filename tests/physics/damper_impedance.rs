@@ -6,7 +6,8 @@
 
 use crate::common::*;
 use num_complex::Complex64;
-use stockbridge::fem::impedance::{lab_impedance, LAB_VELOCITY_M_S};
+use stockbridge::fem::impedance::lab_impedance;
+use stockbridge::model::standards::LAB_VELOCITY_M_S;
 
 #[test]
 fn massless_messenger_impedance_equals_two_dof_base_excited_cantilevers() {

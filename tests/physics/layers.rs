@@ -67,17 +67,36 @@ fn code_lines(path: &Path) -> Vec<(usize, String)> {
         .collect()
 }
 
+/// Whether code names the crate's module `module`: `crate::module`, a
+/// `path` climbing out of a layer (`super::super::module`), or a
+/// `use crate::{…, module, …}` group, which may span lines.
+fn names_module(code: &str, module: &str) -> bool {
+    if code.contains(&format!("crate::{module}"))
+        || code.contains(&format!("super::super::{module}"))
+    {
+        return true;
+    }
+    code.split("crate::{").skip(1).any(|group| {
+        group
+            .split('}')
+            .next()
+            .unwrap_or("")
+            .split(',')
+            .any(|item| item.trim().split("::").next() == Some(module))
+    })
+}
+
 #[test]
 fn every_layer_uses_only_the_layers_below_it() {
     let mut violations = Vec::new();
     for (rank, layer) in LAYERS.iter().enumerate() {
         let above = &LAYERS[rank + 1..];
         for file in layer_files(layer) {
-            for (n, line) in code_lines(&file) {
-                for higher in above {
-                    if line.contains(&format!("crate::{higher}")) {
-                        violations.push(format!("{}:{n}: {layer} uses {higher}", file.display()));
-                    }
+            let code: Vec<String> = code_lines(&file).into_iter().map(|(_, l)| l).collect();
+            let code = code.join("\n");
+            for higher in above {
+                if names_module(&code, higher) {
+                    violations.push(format!("{}: {layer} uses {higher}", file.display()));
                 }
             }
         }

@@ -60,10 +60,10 @@ fn an_unpublished_exponent_must_be_given() {
 
 #[test]
 fn default_k_for_acsr_240_40() {
-    // 21.9/√(0.987·86.4) = 21.9/9.23459 = 2.371530
-    let k = default_k(21.9, 0.987, 86.4).unwrap();
+    // D 21.9 mm, m 0.987 kg/m, RTS 86.4 kN: 21.9/√(0.987·86.4) = 21.9/9.23459 = 2.371530
+    let k = default_k(0.0219, 0.987, 86_400.0).unwrap();
     assert!((k - 2.371_530_24).abs() < 1e-8, "{k}");
-    assert!(default_k(21.9, 0.0, 86.4).is_err());
+    assert!(default_k(0.0219, 0.0, 86_400.0).is_err());
 }
 
 #[test]
@@ -71,7 +71,7 @@ fn power_law_against_a_hand_calculation() {
     // Noiseux 1991 (l 2.44, m 5.63, n 2.76), default k of ACSR 240/40,
     // Y = 5 mm, f = 20 Hz, T = 25 kN:
     // ln p = ln 2.37153 + 2.44 ln 0.005 + 5.63 ln 20 − 2.76 ln 25 → p = 0.0168655 W/m.
-    let k = default_k(21.9, 0.987, 86.4).unwrap();
+    let k = default_k(0.0219, 0.987, 86_400.0).unwrap();
     let law =
         PowerLaw::from_preset(preset("noiseux-1991"), k, ExponentOverrides::default()).unwrap();
     let p = SelfDamping::PowerLaw(law).power_w_m(0.005, 20.0, 25e3);
