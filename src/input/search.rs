@@ -81,7 +81,10 @@ pub(crate) struct ResolvedSearch {
     pub scenarios: Vec<ScenarioModel>,
 }
 
-/// Resolves `case.search` against the resolved case and its settings.
+/// Resolves `case.search` against the resolved case and its settings. A
+/// search object of the wrong shape is an `Err` (parsing stops there); every
+/// problem with its values is recorded in `p`, and then there is no search
+/// (`Ok(None)`).
 pub(crate) fn resolve_search(
     case: &Case,
     resolved: &ResolvedCase,
@@ -349,7 +352,7 @@ fn scenario_plans(
     let turbulences: Vec<f64> = sc
         .turbulence_intensity
         .clone()
-        .unwrap_or_else(|| vec![resolved.wind.turbulence_intensity]);
+        .unwrap_or_else(|| vec![resolved.wind.power_curve.turbulence_intensity()]);
     for (i, iv) in turbulences.iter().enumerate() {
         p.half_open(
             &format!("search.scenarios.turbulence_intensity[{i}]"),

@@ -32,9 +32,7 @@ pub struct WindInput {
     pub speed_m_s: [f64; 2],
     /// In (0, 1).
     pub strouhal: f64,
-    /// I_v in [0, 1).
-    pub turbulence_intensity: f64,
-    /// The curve, at `turbulence_intensity`.
+    /// The curve, at the case's turbulence intensity I_v in [0, 1).
     pub power_curve: PowerCurve,
     /// Validated wind climate, if given (fraction defaulted to 1).
     pub distribution: Option<WindDistribution>,
@@ -146,7 +144,6 @@ pub(crate) fn resolve_wind(
     Some(WindInput {
         speed_m_s,
         strouhal,
-        turbulence_intensity,
         power_curve: power_curve?
             .with_turbulence(turbulence_intensity)
             .map_err(|e| p.push(f("turbulence_intensity"), e.to_string()))
