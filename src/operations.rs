@@ -295,7 +295,6 @@ pub struct PreparedResponse {
     mesh: MeshSpec,
     /// The damper numbers the answer names (1-based case order).
     numbers: Vec<usize>,
-    per_end: [usize; 2],
     assumptions: Vec<String>,
 }
 
@@ -307,21 +306,19 @@ impl Prepare for PreparedResponse {
             mesh,
             assumptions,
         } = input::load_response(text)?;
-        let per_end = case.dampers_per_end;
         let numbers = case.damper_numbers();
         Ok(PreparedResponse {
             case,
             settings,
             mesh,
             numbers,
-            per_end,
             assumptions,
         })
     }
 
     fn damper_counts(&self) -> DamperCounts {
         DamperCounts {
-            per_end: self.per_end,
+            per_end: self.case.dampers_per_end,
             search_max_per_end: None,
         }
     }

@@ -31,6 +31,14 @@ impl MeshSpec {
             messenger_elements: MESSENGER_ELEMENTS,
         }
     }
+
+    /// This mesh, resolving at least up to `top_frequency_hz` (a band's top).
+    pub(crate) fn reaching(&self, top_frequency_hz: f64) -> Self {
+        MeshSpec {
+            top_frequency_hz: self.top_frequency_hz.max(top_frequency_hz),
+            ..self.clone()
+        }
+    }
 }
 
 /// Conductor node positions and where the dampers sit.

@@ -179,8 +179,7 @@ fn response_case(case: ResolvedCase) -> Result<ResponseCase, InputError> {
     let mut p = Resolver::new();
     let settings = aeolian_settings(&case, &mut p);
     let (settings, extra) = p.finish(settings, "the case")?;
-    let mut mesh = case.mesh.clone();
-    mesh.top_frequency_hz = mesh.top_frequency_hz.max(settings.band_hz()[1]);
+    let mesh = case.mesh.reaching(settings.band_hz()[1]);
     let mut assumptions = case.assumptions.clone();
     assumptions.extend(extra);
     Ok(ResponseCase {
@@ -214,13 +213,12 @@ pub(crate) fn load_optimisation(json: &str) -> Result<OptimisationCase, InputErr
     let mut p = Resolver::new();
     let search = resolve_search(&raw, &case, &base, &mut p)?;
     let (search, search_notes) = p.finish(search, "the search")?;
-    let mut mesh = case.mesh.clone();
     let top = search
         .scenarios
         .iter()
         .map(|s| s.settings.band_hz()[1])
         .fold(0.0, f64::max);
-    mesh.top_frequency_hz = mesh.top_frequency_hz.max(top);
+    let mesh = case.mesh.reaching(top);
     let mut span = case.span.clone();
     span.dampers.clear();
     let mut assumptions = case.assumptions.clone();

@@ -6,7 +6,6 @@
 //! 1.1 m from end A; one per end at 2.6 m).
 
 use super::space::Slot;
-use super::spec::Candidates;
 use crate::model::placement::heavier_arm;
 use crate::model::{Damper, End, Span};
 
@@ -28,14 +27,6 @@ pub(crate) fn equal_effectiveness_distance_m(
         d * (span.tension_n / span.conductor.mass_kg_m).sqrt()
             / (2.0 * strouhal * (speed_m_s[0] + speed_m_s[1])),
     )
-}
-
-/// The damper a baseline uses: the first candidate model, or the mass split's base.
-pub(crate) fn baseline_damper(candidates: &Candidates) -> Option<Damper> {
-    match candidates {
-        Candidates::Models(m) => m.first().cloned(),
-        Candidates::MassSplit { base, .. } => Some((**base).clone()),
-    }
 }
 
 pub fn baselines(

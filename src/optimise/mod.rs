@@ -16,7 +16,7 @@ use crate::fem::mesh::MeshSpec;
 use crate::fem::waves::loop_length_m;
 use crate::model::standards::REPORT_BAND_POINTS;
 use crate::model::{Damper, End, Span};
-use baselines::{baseline_damper, baselines, per_end, BaselineDesign};
+use baselines::{baselines, per_end, BaselineDesign};
 use control::Progress;
 use objective::{EvalError, Objective, ScenarioModel};
 use serde::Serialize;
@@ -196,11 +196,14 @@ pub fn optimise(
 /// The rules of thumb with the first candidate, at the first scenario's
 /// tension and wind.
 fn rules_of_thumb(span: &Span, spec: &SearchSpec, base: &ScenarioModel) -> Vec<BaselineDesign> {
-    baseline_damper(&spec.candidates)
+    // The first candidate model, or the mass split's base.
+    spec.candidates
+        .dampers()
+        .next()
         .map(|d| {
             let mut s = span.clone();
             s.tension_n = base.tension_n;
-            baselines(&s, &d, base.settings.strouhal, base.settings.speed_m_s)
+            baselines(&s, d, base.settings.strouhal, base.settings.speed_m_s)
         })
         .unwrap_or_default()
 }

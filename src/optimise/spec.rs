@@ -22,17 +22,17 @@ pub enum Candidates {
 
 impl Candidates {
     /// The dampers the candidates are made from: the models, or the base.
-    pub fn dampers(&self) -> Vec<Damper> {
-        match self {
-            Candidates::Models(m) => m.clone(),
-            Candidates::MassSplit { base, .. } => vec![(**base).clone()],
-        }
+    pub(crate) fn dampers(&self) -> impl Iterator<Item = &Damper> {
+        let (models, base): (&[Damper], Option<&Damper>) = match self {
+            Candidates::Models(m) => (m, None),
+            Candidates::MassSplit { base, .. } => (&[], Some(&**base)),
+        };
+        models.iter().chain(base)
     }
 
     /// The longest messenger arm of any candidate, in m.
     pub(crate) fn longest_arm_m(&self) -> f64 {
         self.dampers()
-            .iter()
             .flat_map(|d| d.arms.iter().map(|a| a.length_m))
             .fold(0.0, f64::max)
     }

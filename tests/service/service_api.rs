@@ -31,12 +31,7 @@ fn invalid_cases_are_422_with_field_paths() {
         "dampers": [{"damper": "thesis-4r", "end": "A", "distance_m": 1.1}]
     });
     let p = assert_problem(&server.post("/v1/modes", &bad.to_string()), 422);
-    let paths: Vec<&str> = p["errors"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|e| e["path"].as_str().unwrap())
-        .collect();
+    let paths = error_paths(&p);
     assert!(paths.contains(&"span.length_m"), "{p}");
     for e in p["errors"].as_array().unwrap() {
         assert!(!e["reason"].as_str().unwrap().is_empty());

@@ -105,12 +105,7 @@ fn a_barbieri_cable_in_newtons_is_422_at_submission_not_a_failed_job() {
     })
     .to_string();
     let p = assert_problem(&submit(&server, &case, &[]), 422);
-    let paths: Vec<&str> = p["errors"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|e| e["path"].as_str().unwrap())
-        .collect();
+    let paths = error_paths(&p);
     assert!(paths.contains(&"conductor.diameter_m"), "{p}");
     let response = assert_problem(&server.post("/v1/response", &case), 422);
     assert_eq!(p["errors"], response["errors"], "one validation path");

@@ -311,3 +311,13 @@ pub fn assert_problem(answer: &Answer, status: u16) -> Value {
     );
     p
 }
+
+/// The field paths of a 422 problem's `errors`.
+pub fn error_paths(problem: &Value) -> Vec<&str> {
+    problem["errors"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["path"].as_str().unwrap())
+        .collect()
+}
