@@ -13,7 +13,7 @@ use std::fmt;
 pub(crate) const ROOT_PATH: &str = "$";
 
 /// One problem with one field of a request.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub struct FieldError {
     /// Dotted and indexed path from the document root, e.g. `dampers[1].distance_m`.
     pub path: String,

@@ -65,13 +65,7 @@ impl Resolver {
                 if self.errors.is_empty() {
                     self.push(ROOT_PATH, format!("{what} could not be resolved"));
                 }
-                let mut seen = std::collections::HashSet::new();
-                let errors = self
-                    .errors
-                    .into_iter()
-                    .filter(|e| seen.insert((e.path.clone(), e.reason.clone())))
-                    .collect();
-                Err(InputError::Invalid(errors))
+                Err(InputError::Invalid(dedup(self.errors)))
             }
         }
     }
@@ -167,11 +161,12 @@ pub(crate) fn known_list(ids: &[&str]) -> String {
     ids.join(", ")
 }
 
-/// Drop repeated lines (a catalogue damper used twice), keeping the order.
-pub(crate) fn dedup(lines: Vec<String>) -> Vec<String> {
+/// Drop repeats (an assumption about a catalogue damper used twice, a
+/// problem met by several scenarios), keeping the order, in linear time.
+pub(crate) fn dedup<T: Clone + Eq + std::hash::Hash>(items: Vec<T>) -> Vec<T> {
     let mut seen = std::collections::HashSet::new();
-    lines
+    items
         .into_iter()
-        .filter(|l| seen.insert(l.clone()))
+        .filter(|item| seen.insert(item.clone()))
         .collect()
 }
