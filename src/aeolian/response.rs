@@ -106,6 +106,16 @@ pub struct ResonanceResult {
     pub clamps: Vec<ClampResult>,
     pub dampers: Vec<DamperResult>,
     pub power_w: Powers,
+    /// Travelling-wave model: |R_A| and |R_B|, each end's reflection magnitude.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reflection_abs: Option<[f64; 2]>,
+    /// Travelling-wave model: the envelope's largest end amplitude over its
+    /// amplitude at mid-span (1 for uniform loops).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub envelope_end_mid_ratio: Option<f64>,
+    /// Modal model: more than half the mode's kinetic energy is in the dampers.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub damper_local: Option<bool>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -273,6 +283,9 @@ impl<'a> ResonanceReport<'a> {
             clamps: self.clamps,
             dampers: self.dampers,
             power_w: balance.powers,
+            reflection_abs: None,
+            envelope_end_mid_ratio: None,
+            damper_local: None,
         }
     }
 }

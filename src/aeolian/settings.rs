@@ -33,6 +33,40 @@ pub struct AeolianSettings {
     /// Wind climate for fatigue life, if given.
     pub climate: Option<WindClimate>,
     pub layers: AluminiumLayers,
+    /// How the per-metre laws read a partly travelling wave's amplitude.
+    pub convention: WaveConvention,
+}
+
+/// The amplitude E the per-metre wind and self-damping laws see on a partly
+/// travelling wave a⁺e^{-ikx} + a⁻e^{ikx} (docs/physics.md §7a step 3). On a
+/// standing wave (a⁺ = a⁻) both give the antinode amplitude Y.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WaveConvention {
+    /// E = a⁺ + a⁻, the loop's largest |w| (the default: the higher strain
+    /// where |R| < 0.5).
+    #[default]
+    LoopMax,
+    /// E = √(2(a⁺² + a⁻²)): E² = |w|² + |w′|²/k₁², the local energy amplitude.
+    Energy,
+}
+
+impl WaveConvention {
+    /// E from the two wave amplitudes (zero-to-peak, m).
+    pub fn amplitude_m(self, forward_m: f64, backward_m: f64) -> f64 {
+        match self {
+            WaveConvention::LoopMax => forward_m + backward_m,
+            WaveConvention::Energy => (2.0 * (forward_m * forward_m + backward_m * backward_m)).sqrt(),
+        }
+    }
+
+    /// Name as written in cases and assumptions.
+    pub fn name(self) -> &'static str {
+        match self {
+            WaveConvention::LoopMax => "loop_max",
+            WaveConvention::Energy => "energy",
+        }
+    }
 }
 
 impl AeolianSettings {

@@ -53,6 +53,7 @@ pub(crate) fn aeolian_settings(case: &ResolvedCase, p: &mut Resolver) -> Option<
         at_damper: case.limit.at_damper,
         climate,
         layers,
+        convention: case.wind.convention,
     })
 }
 

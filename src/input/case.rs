@@ -6,6 +6,7 @@
 //! with its path instead of a silently ignored value. A catalogue entry and a
 //! user's own object share one type, so both obey the same schema.
 
+use crate::aeolian::settings::WaveConvention;
 use crate::aeolian::response::ClampKind;
 pub(crate) use crate::catalogue::records::{ArmData, ConductorData, DamperData};
 use crate::model::{End, Support};
@@ -209,6 +210,10 @@ pub struct WindSpec {
     /// Wind-speed climate for fatigue life; none: no life estimate.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub distribution: Option<WindDistribution>,
+    /// How the per-metre laws read a partly travelling wave: "loop_max"
+    /// (default) or "energy" (docs/physics.md §7a).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub travelling_wave_convention: Option<WaveConvention>,
 }
 
 /// How many hours a year the wind blows at each speed (steady, across the line).

@@ -3,6 +3,7 @@
 //! laws themselves are the aeolian layer's; this layer makes sure a request
 //! names something that exists and holds sensible numbers.
 
+use crate::aeolian::settings::WaveConvention;
 use super::case::{
     ConductorData, EnduranceSource, LimitSpec, MeshOverrides, ModesRequest, SelfDampingSpec,
     WindDistribution, WindSpec,
@@ -36,6 +37,7 @@ pub struct WindInput {
     pub power_curve: PowerCurve,
     /// Validated wind climate, if given (fraction defaulted to 1).
     pub distribution: Option<WindDistribution>,
+    pub convention: WaveConvention,
 }
 
 /// Resolved conductor self-damping law.
@@ -138,10 +140,18 @@ pub(crate) fn resolve_wind(
         .distribution
         .as_ref()
         .map(|d| wind_distribution(d, &f("distribution"), p));
+    let convention = w.travelling_wave_convention.unwrap_or_else(|| {
+        p.assume(format!(
+            "{}: not given, loop_max assumed (E = a⁺ + a⁻, the loop's largest amplitude; the higher strain on a nearly matched damper)",
+            f("travelling_wave_convention")
+        ));
+        WaveConvention::LoopMax
+    });
     if p.error_count() != before {
         return None;
     }
     Some(WindInput {
+        convention,
         speed_m_s,
         strouhal,
         power_curve: power_curve?

@@ -48,6 +48,9 @@ fn resonance(wind_speed_m_s: f64, clamps: &[(f64, bool)]) -> ResonanceResult {
             self_damping: 0.5,
             dampers: 0.5,
         },
+        reflection_abs: None,
+        envelope_end_mid_ratio: None,
+        damper_local: None,
     }
 }
 

@@ -102,6 +102,7 @@ pub fn acsr_240_40_settings() -> AeolianSettings {
         at_damper: true,
         climate: None,
         layers: stockbridge::aeolian::AluminiumLayers::Multiple,
+        convention: stockbridge::aeolian::settings::WaveConvention::LoopMax,
     }
 }
 

@@ -35,6 +35,9 @@ fn resonance(f: f64, v: f64, stress_mpa: f64) -> ResonanceResult {
             self_damping: 0.5,
             dampers: 0.5,
         },
+        reflection_abs: None,
+        envelope_end_mid_ratio: None,
+        damper_local: None,
     }
 }
 
