@@ -20,10 +20,10 @@
 //! [`input::load_response`], [`input::load_optimisation`]); nothing here
 //! reads a JSON path.
 
-use crate::aeolian::fast::{band_grid, FastModel};
+use crate::aeolian::travelling::{band_grid, TravellingWaveModel};
 use crate::aeolian::life::{fatigue_summary, FatigueSummary};
-use crate::aeolian::resonance::{full_response_with_system, worst_envelope, Envelope};
-use crate::aeolian::response::SpanResponse;
+use crate::aeolian::resonance::{full_response_with_system, worst_envelope};
+use crate::aeolian::response::{Envelope, SpanResponse};
 use crate::aeolian::settings::{AeolianSettings, CONDUCTOR_SHAPE_LOSS_FACTOR};
 use crate::aeolian::ResponseError;
 use crate::fem::impedance::{frequency_grid, lab_impedance, ImpedancePoint};
@@ -328,8 +328,14 @@ impl Prepare for PreparedResponse {
 struct ModelResponse {
     response: SpanResponse,
     dofs: usize,
-    /// The full model's modes, when the full model answered.
-    full: Option<ModalSolution>,
+    /// What draws the envelope: the model that answered, with its solution.
+    shape: ShapeSource,
+}
+
+/// The solution an envelope is drawn from.
+enum ShapeSource {
+    Travelling(TravellingWaveModel),
+    Modal(ModalSolution),
 }
 
 /// The bare span's response, for the strain plot.
@@ -381,60 +387,77 @@ impl PreparedResponse {
     }
 
     /// The response of `span` with the case's chosen model; the model's
-    /// assumption is appended.
+    /// assumption is appended. The travelling-wave model hands a span too
+    /// short for its two end models to the modal model, and says so.
     fn model_response(
         &self,
         span: &Span,
         assumptions: &mut Vec<String>,
     ) -> Result<ModelResponse, OperationError> {
+        let compute = |e: ResponseError| OperationError::from_compute(e, "wind.speed_m_s");
+        let settings = &self.settings;
         match self.case.response_model {
-            ResponseModel::Full => {
+            ResponseModel::TravellingWave | ResponseModel::HarmonicBalance => {
+                let model = TravellingWaveModel::new(span, &self.mesh)
+                    .map_err(|e| compute(e.into()))?;
+                if model.ends_overlap() {
+                    assumptions.push(format!(
+                        "travelling-wave model: the two end models ({:.1} m span) overlap; the modal model answered",
+                        span.length_m
+                    ));
+                    return self.modal(span);
+                }
                 assumptions.push(format!(
-                    "full model: conductor structural loss factor {CONDUCTOR_SHAPE_LOSS_FACTOR:e} used only to keep the resonant shape finite; its dissipation is the self-damping law's"
-                ));
-                let (response, solution) = self.full_response(span)?;
-                Ok(ModelResponse {
-                    response,
-                    dofs: solution.system.dofs.count,
-                    full: Some(solution),
-                })
-            }
-            ResponseModel::Fast => {
-                assumptions.push(format!(
-                    "fast model: uniform loops over the span, end regions exact with semi-infinite terminations, {} frequencies across the band",
+                    "travelling-wave model: exact end models with semi-infinite terminations, waves graded along the span by wind and self-damping ({} convention), {} frequencies across the band",
+                    settings.convention.name(),
                     self.case.response_points
                 ));
-                let model = FastModel::new(span, &self.mesh)
-                    .map_err(|e| OperationError::from_compute(e, "wind.speed_m_s"))?;
-                let grid = band_grid(&self.settings, self.case.response_points);
+                let grid = band_grid(settings, self.case.response_points);
                 let response = model
-                    .response(&self.settings, &grid, &self.numbers)
-                    .map_err(|e| OperationError::from_compute(e, "wind.speed_m_s"))?;
+                    .response(settings, &grid, &self.numbers)
+                    .map_err(compute)?;
                 Ok(ModelResponse {
                     response,
                     dofs: model.dofs(),
-                    full: None,
+                    shape: ShapeSource::Travelling(model),
                 })
+            }
+            ResponseModel::Modal => {
+                assumptions.push(format!(
+                    "modal model: damped modes of the whole span; conductor structural loss factor {CONDUCTOR_SHAPE_LOSS_FACTOR:e} only keeps the shape finite"
+                ));
+                self.modal(span)
             }
         }
     }
 
-    /// Every resonance of the coupled span, with the modes they came from.
-    fn full_response(&self, span: &Span) -> Result<(SpanResponse, ModalSolution), OperationError> {
-        full_response_with_system(span, &self.settings, &self.mesh, &self.numbers)
-            .map_err(|e| OperationError::from_compute(e, "wind.speed_m_s"))
+    /// The whole span on its modes.
+    fn modal(&self, span: &Span) -> Result<ModelResponse, OperationError> {
+        let (response, solution) =
+            full_response_with_system(span, &self.settings, &self.mesh, &self.numbers)
+                .map_err(|e| OperationError::from_compute(e, "wind.speed_m_s"))?;
+        Ok(ModelResponse {
+            response,
+            dofs: solution.system.dofs.count,
+            shape: ShapeSource::Modal(solution),
+        })
     }
 
-    /// The envelope at the worst resonance of the full model, reusing the
-    /// case's response when the full model gave it.
+    /// The envelope at the worst counted clamp's frequency, from the model
+    /// that answered.
     fn envelope(&self, damped: &ModelResponse) -> Result<Option<Envelope>, OperationError> {
-        let fem = |e| OperationError::from_compute(e, "wind.speed_m_s");
-        match &damped.full {
-            Some(solution) => worst_envelope(solution, &damped.response).map_err(fem),
-            None => {
-                let (response, solution) = self.full_response(&self.case.span)?;
-                worst_envelope(&solution, &response).map_err(fem)
+        let compute = |e: ResponseError| OperationError::from_compute(e, "wind.speed_m_s");
+        match &damped.shape {
+            ShapeSource::Modal(solution) => {
+                worst_envelope(solution, &damped.response).map_err(|e| compute(e.into()))
             }
+            ShapeSource::Travelling(model) => match &damped.response.worst {
+                Some(w) => model
+                    .envelope(&self.settings, w.frequency_hz)
+                    .map(Some)
+                    .map_err(compute),
+                None => Ok(None),
+            },
         }
     }
 

@@ -8,7 +8,6 @@
 //! knows a JSON path; meshes, modes and end models are `fem`'s.
 
 pub mod balance;
-pub mod fast;
 pub mod fatigue;
 pub mod life;
 pub mod resonance;
@@ -16,6 +15,8 @@ pub mod response;
 pub mod self_damping;
 pub mod settings;
 pub mod strain;
+pub mod travelling;
+pub(crate) mod wave_balance;
 pub mod wind;
 
 /// Number of aluminium layers class of a stranded conductor: the fatigue

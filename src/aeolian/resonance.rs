@@ -6,7 +6,7 @@
 
 use super::balance::{solve_balance, Loops};
 use super::response::{
-    ClampEvaluator, DamperAmplitudes, ResonanceReport, ResonanceResult, SpanResponse,
+    ClampEvaluator, DamperAmplitudes, Envelope, ResonanceReport, ResonanceResult, SpanResponse,
 };
 use super::settings::{AeolianSettings, CONDUCTOR_SHAPE_LOSS_FACTOR};
 use super::ResponseError;
@@ -70,15 +70,6 @@ pub(crate) fn full_response_with_system(
         })
         .collect();
     Ok((SpanResponse::new(results?), solution))
-}
-
-/// Antinode amplitude of every loop along the span at one resonance
-/// (zero-to-peak), placed at the loop's centre.
-#[derive(Debug, Clone, PartialEq)]
-pub(crate) struct Envelope {
-    pub frequency_hz: f64,
-    pub x_m: Vec<f64>,
-    pub amplitude_zp_m: Vec<f64>,
 }
 
 /// The envelope at the resonance holding the worst counted clamp: the forced

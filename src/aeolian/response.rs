@@ -164,6 +164,15 @@ fn worst_of(resonances: &[ResonanceResult]) -> Option<Worst> {
     best
 }
 
+/// The vibration amplitude along the span at one frequency: loop amplitudes
+/// (zero-to-peak) at positions from end A.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Envelope {
+    pub frequency_hz: f64,
+    pub x_m: Vec<f64>,
+    pub amplitude_zp_m: Vec<f64>,
+}
+
 /// Turns bending amplitudes into stresses, strains and ratios for one span tension.
 #[derive(Debug, Clone)]
 pub(crate) struct ClampEvaluator {

@@ -46,10 +46,12 @@ pub struct Case {
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ResponseOptions {
-    /// "full" (every resonance of the coupled span) or "fast" (end models).
+    /// "travelling_wave" (the judge, default), "modal" (damped modes of the
+    /// whole span) or "harmonic_balance" (the self-consistent reference at
+    /// the judge's governing frequencies); docs/physics.md §7.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub model: Option<ResponseModel>,
-    /// Frequencies across the band for the fast model (default 120).
+    /// Frequencies across the band for the travelling-wave model (default 120).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub points: Option<usize>,
 }
@@ -57,8 +59,9 @@ pub struct ResponseOptions {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ResponseModel {
-    Full,
-    Fast,
+    TravellingWave,
+    Modal,
+    HarmonicBalance,
 }
 
 /// A conductor: catalogue id or a full record.

@@ -107,7 +107,7 @@ fn resolve_case_in(case: &Case, p: &mut Resolver) -> Option<ResolvedCase> {
     let modes = resolve_modes(case.modes.as_ref(), "modes", p);
     let mesh = resolve_mesh(case.mesh.as_ref(), "mesh", p);
     let options = case.response.clone().unwrap_or_default();
-    let response_model = options.model.unwrap_or(ResponseModel::Full);
+    let response_model = options.model.unwrap_or(ResponseModel::TravellingWave);
     let response_points = options.points.unwrap_or(REPORT_BAND_POINTS);
     if !(2..=5000).contains(&response_points) {
         p.push(

@@ -5,7 +5,7 @@
 
 use super::control::{CancelToken, Progress};
 use super::space::{place_slots, Slot};
-use crate::aeolian::fast::{band_grid, FastModel};
+use crate::aeolian::travelling::{band_grid, TravellingWaveModel};
 use crate::aeolian::resonance::full_response;
 use crate::aeolian::settings::AeolianSettings;
 use crate::aeolian::ResponseError;
@@ -102,7 +102,7 @@ impl<'a> Objective<'a> {
                 let mut span = placed.clone();
                 span.tension_n = sc.tension_n;
                 let r =
-                    FastModel::new(&span, &self.mesh)?.response(&sc.settings, &sc.grid_hz, &[])?;
+                    TravellingWaveModel::new(&span, &self.mesh)?.response(&sc.settings, &sc.grid_hz, &[])?;
                 Ok(r.resonances
                     .iter()
                     .flat_map(|res| res.clamps.iter().filter(|c| c.counted).map(|c| c.ratio))
@@ -152,7 +152,7 @@ impl<'a> Objective<'a> {
         for sc in &self.scenarios {
             let mut span = placed.clone();
             span.tension_n = sc.tension_n;
-            let r = FastModel::new(&span, &self.mesh)
+            let r = TravellingWaveModel::new(&span, &self.mesh)
                 .map_err(ResponseError::from)?
                 .response(&sc.settings, &band_grid(&sc.settings, points), &[])?;
             worst = worst.max(r.worst_ratio());

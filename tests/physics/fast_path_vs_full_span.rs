@@ -6,7 +6,7 @@
 //! f, so it is compared on a fine grid and the envelope is what must agree.
 
 use crate::common::*;
-use stockbridge::aeolian::fast::{band_grid, FastModel};
+use stockbridge::aeolian::travelling::{band_grid, TravellingWaveModel as FastModel};
 use stockbridge::aeolian::resonance::full_response;
 use stockbridge::aeolian::response::SpanResponse;
 use stockbridge::fem::mesh::MeshSpec;

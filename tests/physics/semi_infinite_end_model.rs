@@ -229,7 +229,7 @@ fn damper_power_equals_absorbed_wave_energy_flux() {
             1.0 - r.reflection.norm_sqr() > 1e-3,
             "f = {f}: damper does nothing"
         );
-        assert!(err < 1e-6, "f = {f} Hz: {err:e}");
+        assert!(err < 1e-8, "f = {f} Hz: {err:e}");
     }
 }
 
