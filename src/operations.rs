@@ -20,15 +20,15 @@
 //! [`input::load_response`], [`input::load_optimisation`]); nothing here
 //! reads a JSON path.
 
-use crate::aeolian::travelling::{band_grid, TravellingWaveModel};
 use crate::aeolian::life::{fatigue_summary, FatigueSummary};
 use crate::aeolian::resonance::{full_response_with_system, worst_envelope};
 use crate::aeolian::response::{Envelope, SpanResponse};
-use crate::aeolian::settings::{AeolianSettings, CONDUCTOR_SHAPE_LOSS_FACTOR};
+use crate::aeolian::settings::AeolianSettings;
+use crate::aeolian::travelling::{band_grid, judge, Judged, Judgement};
 use crate::aeolian::ResponseError;
 use crate::fem::impedance::{frequency_grid, lab_impedance, ImpedancePoint};
 use crate::fem::mesh::MeshSpec;
-use crate::fem::modes::{span_modes, ModalSolution, ModeRange};
+use crate::fem::modes::{span_modes, ModeRange};
 use crate::fem::FemError;
 use crate::input::{self, FieldError, InputError, ModesRequest, ResponseModel};
 use crate::model::standards::IMPEDANCE_MESSENGER_ELEMENTS;
@@ -329,13 +329,7 @@ struct ModelResponse {
     response: SpanResponse,
     dofs: usize,
     /// What draws the envelope: the model that answered, with its solution.
-    shape: ShapeSource,
-}
-
-/// The solution an envelope is drawn from.
-enum ShapeSource {
-    Travelling(TravellingWaveModel),
-    Modal(ModalSolution),
+    shape: Judged,
 }
 
 /// The bare span's response, for the strain plot.
@@ -396,50 +390,40 @@ impl PreparedResponse {
     ) -> Result<ModelResponse, OperationError> {
         let compute = |e: ResponseError| OperationError::from_compute(e, "wind.speed_m_s");
         let settings = &self.settings;
-        match self.case.response_model {
+        let judged = match self.case.response_model {
             ResponseModel::TravellingWave | ResponseModel::HarmonicBalance => {
-                let model = TravellingWaveModel::new(span, &self.mesh)
-                    .map_err(|e| compute(e.into()))?;
-                if model.ends_overlap() {
-                    assumptions.push(format!(
-                        "travelling-wave model: the two end models ({:.1} m span) overlap; the modal model answered",
-                        span.length_m
-                    ));
-                    return self.modal(span);
-                }
-                assumptions.push(format!(
-                    "travelling-wave model: exact end models with semi-infinite terminations, waves graded along the span by wind and self-damping ({} convention), {} frequencies across the band",
-                    settings.convention.name(),
-                    self.case.response_points
-                ));
                 let grid = band_grid(settings, self.case.response_points);
-                let response = model
-                    .response(settings, &grid, &self.numbers)
-                    .map_err(compute)?;
-                Ok(ModelResponse {
-                    response,
-                    dofs: model.dofs(),
-                    shape: ShapeSource::Travelling(model),
-                })
+                judge(span, settings, &self.mesh, &grid, &self.numbers).map_err(compute)?
             }
             ResponseModel::Modal => {
-                assumptions.push(format!(
-                    "modal model: damped modes of the whole span; conductor structural loss factor {CONDUCTOR_SHAPE_LOSS_FACTOR:e} only keeps the shape finite"
-                ));
-                self.modal(span)
+                let (response, solution) =
+                    full_response_with_system(span, settings, &self.mesh, &self.numbers)
+                        .map_err(compute)?;
+                Judgement {
+                    response,
+                    dofs: solution.system.dofs.count,
+                    by: Judged::Modal(solution),
+                }
             }
-        }
-    }
-
-    /// The whole span on its modes.
-    fn modal(&self, span: &Span) -> Result<ModelResponse, OperationError> {
-        let (response, solution) =
-            full_response_with_system(span, &self.settings, &self.mesh, &self.numbers)
-                .map_err(|e| OperationError::from_compute(e, "wind.speed_m_s"))?;
+        };
+        assumptions.push(match (&judged.by, self.case.response_model) {
+            (Judged::TravellingWave(_), _) => format!(
+                "travelling-wave model: exact end models with semi-infinite terminations, waves graded along the span by wind and self-damping ({} convention), {} frequencies across the band",
+                settings.convention.name(),
+                self.case.response_points
+            ),
+            (Judged::Modal(_), ResponseModel::Modal) => {
+                "modal model: damped modes of the whole span".to_string()
+            }
+            (Judged::Modal(_), _) => format!(
+                "travelling-wave model: the {:.1} m span is too short for two end models (or carries no tension); the modal model answered",
+                span.length_m
+            ),
+        });
         Ok(ModelResponse {
-            response,
-            dofs: solution.system.dofs.count,
-            shape: ShapeSource::Modal(solution),
+            response: judged.response,
+            dofs: judged.dofs,
+            shape: judged.by,
         })
     }
 
@@ -448,10 +432,10 @@ impl PreparedResponse {
     fn envelope(&self, damped: &ModelResponse) -> Result<Option<Envelope>, OperationError> {
         let compute = |e: ResponseError| OperationError::from_compute(e, "wind.speed_m_s");
         match &damped.shape {
-            ShapeSource::Modal(solution) => {
+            Judged::Modal(solution) => {
                 worst_envelope(solution, &damped.response).map_err(|e| compute(e.into()))
             }
-            ShapeSource::Travelling(model) => match &damped.response.worst {
+            Judged::TravellingWave(model) => match &damped.response.worst {
                 Some(w) => model
                     .envelope(&self.settings, w.frequency_hz)
                     .map(Some)

@@ -8,6 +8,7 @@
 //! per end per frequency: it answers every request and judges the optimiser.
 
 use super::balance::{Balance, Powers};
+use super::resonance::full_response_with_system;
 use super::response::{
     ClampEvaluator, DamperAmplitudes, Envelope, ResonanceReport, ResonanceResult, SpanResponse,
 };
@@ -16,6 +17,7 @@ use super::wave_balance::{envelope_along_span, solve_wave_balance, PerMetre, Wav
 use super::ResponseError;
 use crate::fem::end_model::{wave_energy_flux_w, EndModel, EndResponse};
 use crate::fem::mesh::MeshSpec;
+use crate::fem::modes::ModalSolution;
 use crate::fem::FemError;
 use crate::model::{End, Span, Support};
 
@@ -99,7 +101,11 @@ impl TravellingWaveModel {
     /// Whether the two end models overlap: the span is too short for the
     /// travelling-wave picture (docs/physics.md §7a), and the modal model answers.
     pub fn ends_overlap(&self) -> bool {
-        let b = if self.mirrored { &self.ends[0] } else { &self.ends[1] };
+        let b = if self.mirrored {
+            &self.ends[0]
+        } else {
+            &self.ends[1]
+        };
         self.ends[0].length_m() + b.length_m() > self.span.length_m
     }
 
@@ -110,8 +116,11 @@ impl TravellingWaveModel {
         frequencies_hz: &[f64],
         damper_numbers: &[usize],
     ) -> Result<SpanResponse, ResponseError> {
-        let evaluator =
-            ClampEvaluator::new(settings, self.span.tension_n, self.span.conductor.ei_min_nm2)?;
+        let evaluator = ClampEvaluator::new(
+            settings,
+            self.span.tension_n,
+            self.span.conductor.ei_min_nm2,
+        )?;
         let mut out = Vec::with_capacity(frequencies_hz.len());
         for &f in frequencies_hz {
             let ends = self.responses(f)?;
@@ -148,7 +157,12 @@ impl TravellingWaveModel {
     }
 
     /// The travelling-wave balance at f between the two ends' reflections.
-    fn balance_at(&self, settings: &AeolianSettings, f: f64, ends: &[EndResponse; 2]) -> WaveBalance {
+    fn balance_at(
+        &self,
+        settings: &AeolianSettings,
+        f: f64,
+        ends: &[EndResponse; 2],
+    ) -> WaveBalance {
         let laws = PerMetre::new(settings, f, self.span.tension_n);
         solve_wave_balance(
             &laws,
@@ -213,4 +227,83 @@ impl TravellingWaveModel {
         result.dampers.sort_by_key(|d| d.index);
         result
     }
+}
+
+/// The model that answered a judged response.
+#[derive(Debug, Clone)]
+pub enum Judged {
+    TravellingWave(TravellingWaveModel),
+    /// The span is too short for two end models (or carries no tension):
+    /// the whole span on its modes.
+    Modal(ModalSolution),
+}
+
+/// A response as the judge gives it: the travelling-wave model on `grid_hz`,
+/// or the modal model where the travelling-wave picture does not apply
+/// (docs/physics.md §7a). The one place that rule lives.
+#[derive(Debug, Clone)]
+pub struct Judgement {
+    pub response: SpanResponse,
+    pub dofs: usize,
+    pub by: Judged,
+}
+
+/// Judges `span` over the band (see [`Judgement`]).
+pub fn judge(
+    span: &Span,
+    settings: &AeolianSettings,
+    mesh: &MeshSpec,
+    grid_hz: &[f64],
+    damper_numbers: &[usize],
+) -> Result<Judgement, ResponseError> {
+    if span.tension_n > 0.0 {
+        let model = TravellingWaveModel::new(span, mesh)?;
+        if !model.ends_overlap() {
+            return Ok(Judgement {
+                response: model.response(settings, grid_hz, damper_numbers)?,
+                dofs: model.dofs(),
+                by: Judged::TravellingWave(model),
+            });
+        }
+    }
+    let (response, solution) = full_response_with_system(span, settings, mesh, damper_numbers)?;
+    Ok(Judgement {
+        response,
+        dofs: solution.system.dofs.count,
+        by: Judged::Modal(solution),
+    })
+}
+
+/// The `count` frequencies that govern a response: the local maxima over
+/// frequency of the worst counted ratio, largest first, with the largest
+/// loop amplitude there (where the harmonic balance starts).
+pub fn governing_frequencies(response: &SpanResponse, count: usize) -> Vec<(f64, f64)> {
+    let worst: Vec<f64> = response
+        .resonances
+        .iter()
+        .map(|r| {
+            r.clamps
+                .iter()
+                .filter(|c| c.counted)
+                .map(|c| c.ratio)
+                .fold(0.0, f64::max)
+        })
+        .collect();
+    let n = worst.len();
+    let mut peaks: Vec<usize> = (0..n)
+        .filter(|&i| {
+            worst[i] > 0.0
+                && (i == 0 || worst[i] >= worst[i - 1])
+                && (i + 1 == n || worst[i] >= worst[i + 1])
+        })
+        .collect();
+    peaks.sort_by(|&a, &b| worst[b].total_cmp(&worst[a]));
+    peaks
+        .into_iter()
+        .take(count)
+        .map(|i| {
+            let r = &response.resonances[i];
+            (r.frequency_hz, r.y_max_zp_m)
+        })
+        .collect()
 }

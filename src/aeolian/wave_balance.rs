@@ -47,6 +47,9 @@ const GAUSS_W: [f64; 4] = [
 struct Quadrature {
     grading_steps: usize,
     max_panel: f64,
+    /// Grade only as far as the integrand needs (`Envelope::rule_to`);
+    /// false: always the full `grading_steps` (the tests' reference).
+    adaptive: bool,
 }
 
 /// The rule every answer uses: a rule 16 times finer moves the amplitude by
@@ -54,6 +57,7 @@ struct Quadrature {
 const QUADRATURE: Quadrature = Quadrature {
     grading_steps: 8,
     max_panel: 1.0,
+    adaptive: true,
 };
 
 /// The per-metre laws at one frequency and tension: wind in, self-damping out.
@@ -70,7 +74,9 @@ impl<'a> PerMetre<'a> {
         let self_unit = settings.self_damping.amplitude_exponent().map(|l| {
             (
                 l,
-                settings.self_damping.power_w_m(1.0, frequency_hz, tension_n),
+                settings
+                    .self_damping
+                    .power_w_m(1.0, frequency_hz, tension_n),
             )
         });
         PerMetre {
@@ -159,6 +165,8 @@ impl WaveBalance {
 struct Envelope<'a> {
     laws: &'a PerMetre<'a>,
     rule: Quadrature,
+    /// Y₀, the bare span's amplitude, where g = 0.
+    bare_m: f64,
     convention: WaveConvention,
     /// Z = ½ω k₁ (T + 2EI k₁²): flux per unit amplitude squared, W/m².
     flux_per_a2: f64,
@@ -187,18 +195,44 @@ impl Envelope<'_> {
     /// ∫₀^s dx/dr dr: the distance from the envelope's minimum to where the
     /// wave ratio reaches e^{±s}. None if g ≤ 0 on the way.
     fn distance_m(&self, s: f64) -> Option<f64> {
-        integrate(self.rule, s, |r| self.dx_dr(r))
+        integrate(self.rule_to(s), s, |r| self.dx_dr(r))
+    }
+
+    /// The rule for [0, s], graded only as far as the integrand needs: 1/g
+    /// peaks where E(r) would reach the bare amplitude Y₀ (g = 0), a distance
+    /// δ ≈ (Y₀ − E(s))/E′(s) past s; panels halve toward s until the last is
+    /// about δ wide (at most the rule's grading steps).
+    fn rule_to(&self, s: f64) -> Quadrature {
+        if !self.rule.adaptive {
+            return self.rule;
+        }
+        let e = self.amplitude_m(s);
+        let h = 1e-6 * s.max(1e-6);
+        let slope = (self.amplitude_m(s + h) - e) / h;
+        let gap = (self.bare_m - e) / slope;
+        let steps = if gap.is_finite() && gap > 0.0 && s > gap {
+            ((s / gap).log2().ceil() as usize).min(self.rule.grading_steps)
+        } else if gap.is_finite() && gap > 0.0 {
+            0
+        } else {
+            self.rule.grading_steps
+        };
+        Quadrature {
+            grading_steps: steps,
+            ..self.rule
+        }
     }
 
     /// ∫₀^s p(E(r)) dx/dr dr for p = wind and self-damping, in W.
     fn powers_w(&self, s: f64) -> Option<(f64, f64, bool)> {
         let mut limited = false;
-        let wind = integrate(self.rule, s, |r| {
+        let rule = self.rule_to(s);
+        let wind = integrate(rule, s, |r| {
             let (p, lim) = self.laws.wind_w_m(self.amplitude_m(r));
             limited |= lim;
             self.dx_dr(r).map(|d| p * d)
         })?;
-        let selfd = integrate(self.rule, s, |r| {
+        let selfd = integrate(rule, s, |r| {
             let p = self.laws.self_damping_w_m(self.amplitude_m(r));
             self.dx_dr(r).map(|d| p * d)
         })?;
@@ -215,11 +249,7 @@ fn shape_factor(convention: WaveConvention, r: f64) -> f64 {
 }
 
 /// ∫₀^s f(r) dr by Gauss–Legendre on panels graded toward s; None if f is.
-fn integrate(
-    rule: Quadrature,
-    s: f64,
-    mut f: impl FnMut(f64) -> Option<f64>,
-) -> Option<f64> {
+fn integrate(rule: Quadrature, s: f64, mut f: impl FnMut(f64) -> Option<f64>) -> Option<f64> {
     if s <= 0.0 {
         return Some(0.0);
     }
@@ -263,7 +293,14 @@ pub(crate) fn solve_wave_balance(
     length_m: f64,
     reflection: [f64; 2],
 ) -> WaveBalance {
-    solve_with_rule(QUADRATURE, laws, convention, flux_per_a2, length_m, reflection)
+    solve_with_rule(
+        QUADRATURE,
+        laws,
+        convention,
+        flux_per_a2,
+        length_m,
+        reflection,
+    )
 }
 
 fn solve_with_rule(
@@ -284,6 +321,7 @@ fn solve_with_rule(
     let envelope_for = |end_amplitude_m: f64| Envelope {
         laws,
         rule,
+        bare_m: bare,
         convention,
         flux_per_a2,
         y_mid_m: end_amplitude_m / shape_factor(convention, widest),
@@ -294,21 +332,45 @@ fn solve_with_rule(
     // Needed length at end amplitude E_end = Y₀(1 − e^v), v < 0.
     let needed = |v: f64| {
         let env = envelope_for(bare * (1.0 - v.exp()));
-        Some(env.distance_m(spread[0])? + env.distance_m(spread[1])?)
+        let a = env.distance_m(spread[0])?;
+        let b = if spread[1] == spread[0] {
+            a
+        } else {
+            env.distance_m(spread[1])?
+        };
+        Some(a + b)
     };
-    match bracket_largest(&needed, length_m) {
+    let start = uniform_estimate(laws, flux_per_a2, length_m, rho, bare);
+    match bracket_largest(&needed, length_m, start) {
         Bracket::AtBare => finish(&envelope_for(bare), spread, length_m, rho),
         Bracket::None => WaveBalance::none(rho),
         Bracket::Between(hi, lo) => {
             let v = refine(&needed, length_m, hi, lo);
-            finish(
-                &envelope_for(bare * (1.0 - v.exp())),
-                spread,
-                length_m,
-                rho,
-            )
+            finish(&envelope_for(bare * (1.0 - v.exp())), spread, length_m, rho)
         }
     }
+}
+
+/// Where the search starts, in v: the uniform-loop balance's amplitude
+/// L·g(Y) = Σ_j Z·(Y/(1 + ρ_j))²(1 − ρ_j²) (exact as |R_j| → 1), clamped
+/// inside (1e-7, 1 − 1e-12) of the bare amplitude.
+fn uniform_estimate(laws: &PerMetre, z: f64, length_m: f64, rho: [f64; 2], bare_m: f64) -> f64 {
+    let absorbed: f64 = rho
+        .iter()
+        .map(|r| z * (1.0 - r * r) / ((1.0 + r) * (1.0 + r)))
+        .sum();
+    let b = solve_balance(
+        Loops {
+            lengths_m: &[length_m],
+            y_zp_m: &[1.0],
+        },
+        laws.frequency_hz,
+        laws.tension_n,
+        absorbed,
+        laws.settings,
+    );
+    let t = (b.scale / bare_m).clamp(1e-7, 1.0 - 1e-12);
+    (1.0 - t).ln()
 }
 
 /// Where the largest root of needed(v) = L lies, in v = ln(1 − E_end/Y₀).
@@ -322,36 +384,75 @@ enum Bracket {
     Between((f64, f64), (f64, f64)),
 }
 
-/// Scan v downward from the bare amplitude (needed → ∞) to the first v where
-/// the span is longer than needed; None-valued points (g ≤ 0 on the way) and
-/// end amplitudes below 1e-7 of the bare one end the scan.
-fn bracket_largest(needed: &impl Fn(f64) -> Option<f64>, length_m: f64) -> Bracket {
-    let mut v_prev = (1e-12f64).ln();
-    let f_prev = match needed(v_prev) {
-        Some(l) => l - length_m,
-        None => return Bracket::None,
-    };
-    if f_prev <= 0.0 {
-        return Bracket::AtBare;
-    }
-    let mut f_prev = f_prev;
-    // v from ln 1e-12 up toward 0 (E_end from Y₀ down): steps of ln 10 in
-    // 1 − t near the bare amplitude, then halvings of t.
-    let mut steps: Vec<f64> = (1..12).map(|k| (10f64.powi(-(12 - k))).ln()).collect();
-    steps.extend((1..24).map(|k| (1.0 - 0.5f64.powi(k)).ln()));
-    for v in steps {
-        match needed(v) {
-            Some(l) if l - length_m <= 0.0 => {
-                return Bracket::Between((v_prev, f_prev), (v, l - length_m));
-            }
-            Some(l) => {
-                v_prev = v;
-                f_prev = l - length_m;
-            }
-            None => return Bracket::None,
+/// v nearest the bare amplitude that is tried (E_end = Y₀(1 − 1e-12)).
+const V_TOP: f64 = -27.631_021_115_928_547; // ln 1e-12
+
+/// A bracket of the largest root, from the start v₀: step toward the bare
+/// amplitude (1 − t divided by 10 each time) while the span is longer than
+/// needed, else toward small amplitudes (t × 0.7) until it is; then confirm
+/// that the span stays too short at two amplitudes above the bracket (the
+/// needed length diverges at the bare amplitude, so a root above would show
+/// there), and restart from there if not. Amplitudes below 1e-7 of the bare
+/// one, or where g ≤ 0 on the way, end the search: no sustained vibration.
+fn bracket_largest(needed: &impl Fn(f64) -> Option<f64>, length_m: f64, v0: f64) -> Bracket {
+    let excess = |v: f64| needed(v).map(|l| l - length_m);
+    let mut v = v0;
+    for _ in 0..4 {
+        let Some(f) = excess(v) else {
+            return Bracket::None;
+        };
+        let bracket = if f > 0.0 {
+            step_down(&excess, (v, f))
+        } else {
+            step_up(&excess, (v, f))
+        };
+        let Bracket::Between(hi, lo) = bracket else {
+            return bracket;
+        };
+        match [1.0, 2.0]
+            .iter()
+            .map(|k| hi.0 - k * std::f64::consts::LN_10)
+            .filter(|&u| u > V_TOP)
+            .find(|&u| excess(u).is_some_and(|f| f <= 0.0))
+        {
+            None => return Bracket::Between(hi, lo),
+            Some(higher) => v = higher,
         }
     }
     Bracket::None
+}
+
+/// From a point where the span is too short (excess > 0), toward smaller
+/// amplitudes until it is long enough.
+fn step_down(excess: &impl Fn(f64) -> Option<f64>, (mut v, mut f): (f64, f64)) -> Bracket {
+    loop {
+        let t = (1.0 - v.exp()) * 0.7;
+        if t < 1e-7 {
+            return Bracket::None;
+        }
+        let next = (1.0 - t).ln();
+        match excess(next) {
+            None => return Bracket::None,
+            Some(fn_) if fn_ <= 0.0 => return Bracket::Between((v, f), (next, fn_)),
+            Some(fn_) => (v, f) = (next, fn_),
+        }
+    }
+}
+
+/// From a point where the span is long enough (excess ≤ 0), toward the bare
+/// amplitude until it is too short.
+fn step_up(excess: &impl Fn(f64) -> Option<f64>, (mut v, mut f): (f64, f64)) -> Bracket {
+    loop {
+        let next = v - std::f64::consts::LN_10;
+        if next < V_TOP {
+            return Bracket::AtBare;
+        }
+        match excess(next) {
+            None => return Bracket::None,
+            Some(fn_) if fn_ > 0.0 => return Bracket::Between((next, fn_), (v, f)),
+            Some(fn_) => (v, f) = (next, fn_),
+        }
+    }
 }
 
 /// The root of needed(v) = L inside the bracket, by Illinois to 1e-12 in v.
@@ -379,7 +480,7 @@ fn refine(
             continue;
         };
         let fc = l - length_m;
-        if fc == 0.0 {
+        if fc.abs() <= 1e-11 * length_m {
             return c;
         }
         if (fc > 0.0) == (fa > 0.0) {
@@ -446,7 +547,12 @@ fn finish(env: &Envelope, spread: [f64; 2], length_m: f64, rho: [f64; 2]) -> Wav
 
 /// |r| at mid-span: the envelope's minimum lies H_A from end A; mid-span is
 /// on the side of the longer half, where ∫₀^{|r|} dx/dr = |L/2 − H_A|.
+/// Equal ends put the minimum at mid-span (r = 0); otherwise Newton's method
+/// on the distance (its derivative is dx/dr), kept inside a bisection bracket.
 fn mid_span_spread(env: &Envelope, spread: [f64; 2], length_m: f64) -> f64 {
+    if spread[0] == spread[1] {
+        return 0.0;
+    }
     let h_a = env.distance_m(spread[0]).unwrap_or(0.5 * length_m);
     let (target, s_max) = if h_a >= 0.5 * length_m {
         (h_a - 0.5 * length_m, spread[0])
@@ -454,15 +560,30 @@ fn mid_span_spread(env: &Envelope, spread: [f64; 2], length_m: f64) -> f64 {
         (0.5 * length_m - h_a, spread[1])
     };
     let (mut lo, mut hi) = (0.0, s_max);
+    let mut s = 0.5 * s_max;
     for _ in 0..60 {
-        let mid = 0.5 * (lo + hi);
-        if env.distance_m(mid).unwrap_or(f64::INFINITY) < target {
-            lo = mid;
-        } else {
-            hi = mid;
+        let (Some(d), Some(slope)) = (env.distance_m(s), env.dx_dr(s)) else {
+            hi = s;
+            s = 0.5 * (lo + hi);
+            continue;
+        };
+        let excess = d - target;
+        if excess.abs() <= 1e-9 * length_m {
+            break;
         }
+        if excess < 0.0 {
+            lo = s;
+        } else {
+            hi = s;
+        }
+        let newton = s - excess / slope;
+        s = if newton > lo && newton < hi {
+            newton
+        } else {
+            0.5 * (lo + hi)
+        };
     }
-    0.5 * (lo + hi)
+    s
 }
 
 /// The envelope along the span at a solved balance: (x from end A, loop
@@ -477,6 +598,7 @@ pub(crate) fn envelope_along_span(
     let env = Envelope {
         laws,
         rule: QUADRATURE,
+        bare_m: laws.bare_amplitude().0,
         convention,
         flux_per_a2,
         y_mid_m: balance.y_mid_m,
@@ -570,6 +692,7 @@ mod tests {
         let one_panel = Quadrature {
             grading_steps: 0,
             max_panel: 10.0,
+            adaptive: false,
         };
         for p in 0..=15 {
             let exact = 1.0 / (p as f64 + 1.0);
@@ -601,7 +724,11 @@ mod tests {
                 let y = uniform_loop_y(&laws, flux(f), rho);
                 let gap = 1.0 - rho[0].min(rho[1]);
                 let e = (b.y_max_zp_m - y).abs() / y;
-                assert!(e < 10.0 * gap, "f {f} rho {rho:?}: {} vs {y} ({e:e})", b.y_max_zp_m);
+                assert!(
+                    e < 10.0 * gap,
+                    "f {f} rho {rho:?}: {} vs {y} ({e:e})",
+                    b.y_max_zp_m
+                );
             }
         }
     }
@@ -618,7 +745,9 @@ mod tests {
                     let b = solve_wave_balance(&laws, convention, flux(f), LENGTH_M, rho);
                     assert_eq!(b.status, BalanceStatus::Converged, "{f} {rho:?}");
                     let absorbed: f64 = (0..2)
-                        .map(|j| flux(f) * b.incident_m[j].powi(2) * (1.0 - b.reflection[j].powi(2)))
+                        .map(|j| {
+                            flux(f) * b.incident_m[j].powi(2) * (1.0 - b.reflection[j].powi(2))
+                        })
                         .sum();
                     let e = (b.wind_w - b.self_damping_w - absorbed).abs() / b.wind_w;
                     assert!(e < 1e-6, "{convention:?} f {f} rho {rho:?}: {e:e}");
@@ -627,13 +756,14 @@ mod tests {
         }
     }
 
-    /// The quadrature is converged: a rule 16 times finer moves the amplitude
-    /// by < 1e-6, also with one end nearly absorbing (measured ≤ 9e-8).
+    /// The quadrature is converged: a rule 16 times finer, graded all the
+    /// way, moves the amplitude by < 1e-6, also with one end nearly absorbing.
     #[test]
     fn finer_quadrature_changes_nothing() {
         let fine = Quadrature {
             grading_steps: 12,
             max_panel: 1.0 / 16.0,
+            adaptive: false,
         };
         for convention in [WaveConvention::LoopMax, WaveConvention::Energy] {
             let s = settings(convention);
@@ -658,9 +788,16 @@ mod tests {
         let rho: f64 = 0.4;
         let b = solve_wave_balance(&laws, s.convention, flux(30.0), LENGTH_M, [rho; 2]);
         let expected = (1.0 + rho) / (2.0 * rho.sqrt());
-        assert!((b.end_mid_ratio - expected).abs() < 1e-9 * expected, "{}", b.end_mid_ratio);
+        assert!(
+            (b.end_mid_ratio - expected).abs() < 1e-9 * expected,
+            "{}",
+            b.end_mid_ratio
+        );
         let env = envelope_along_span(&laws, s.convention, flux(30.0), &b, 20);
         let (x0, x1) = (env[0].0, env.last().unwrap().0);
-        assert!(x0.abs() < 1e-6 * LENGTH_M && (x1 - LENGTH_M).abs() < 1e-6 * LENGTH_M, "{x0} {x1}");
+        assert!(
+            x0.abs() < 1e-6 * LENGTH_M && (x1 - LENGTH_M).abs() < 1e-6 * LENGTH_M,
+            "{x0} {x1}"
+        );
     }
 }

@@ -6,8 +6,8 @@
 //! with its path instead of a silently ignored value. A catalogue entry and a
 //! user's own object share one type, so both obey the same schema.
 
-use crate::aeolian::settings::WaveConvention;
 use crate::aeolian::response::ClampKind;
+use crate::aeolian::settings::WaveConvention;
 pub(crate) use crate::catalogue::records::{ArmData, ConductorData, DamperData};
 use crate::model::{End, Support};
 use serde::de::{self, MapAccess, Visitor};
@@ -54,6 +54,10 @@ pub struct ResponseOptions {
     /// Frequencies across the band for the travelling-wave model (default 120).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub points: Option<usize>,
+    /// Harmonic balance: how many of the judge's governing frequencies it
+    /// solves (default 3).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub governing: Option<usize>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

@@ -20,7 +20,10 @@ use super::settings::{
 };
 use crate::aeolian::settings::AeolianSettings;
 use crate::fem::mesh::MeshSpec;
-use crate::model::standards::REPORT_BAND_POINTS;
+use crate::model::standards::{GOVERNING_FREQUENCIES, REPORT_BAND_POINTS};
+
+/// Most governing frequencies a harmonic-balance response may ask for.
+const MAX_GOVERNING_FREQUENCIES: usize = 20;
 use crate::model::{self, End, Support};
 use crate::optimise::Problem;
 
@@ -53,6 +56,8 @@ pub struct ResolvedCase {
     /// Which response model, and the fast model's frequency count.
     pub response_model: ResponseModel,
     pub response_points: usize,
+    /// Harmonic balance: how many governing frequencies of the judge it solves.
+    pub governing_frequencies: usize,
     /// What was defaulted or derived, one sentence each, in case order.
     pub assumptions: Vec<String>,
 }
@@ -109,6 +114,13 @@ fn resolve_case_in(case: &Case, p: &mut Resolver) -> Option<ResolvedCase> {
     let options = case.response.clone().unwrap_or_default();
     let response_model = options.model.unwrap_or(ResponseModel::TravellingWave);
     let response_points = options.points.unwrap_or(REPORT_BAND_POINTS);
+    let governing_frequencies = options.governing.unwrap_or(GOVERNING_FREQUENCIES);
+    if !(1..=MAX_GOVERNING_FREQUENCIES).contains(&governing_frequencies) {
+        p.push(
+            "response.governing",
+            format!("must lie in 1..={MAX_GOVERNING_FREQUENCIES}, got {governing_frequencies}"),
+        );
+    }
     if !(2..=5000).contains(&response_points) {
         p.push(
             "response.points",
@@ -139,6 +151,7 @@ fn resolve_case_in(case: &Case, p: &mut Resolver) -> Option<ResolvedCase> {
         mesh: mesh?,
         response_model,
         response_points,
+        governing_frequencies,
         assumptions: Vec::new(),
     })
 }

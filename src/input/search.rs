@@ -11,8 +11,8 @@ use super::error::{from_value, FieldError, InputError, ROOT_PATH};
 use super::resolve::ResolvedCase;
 use super::resolver::Resolver;
 use super::settings::{resolve_self_damping, SelfDampingInput};
-use crate::aeolian::travelling::band_grid;
 use crate::aeolian::settings::AeolianSettings;
+use crate::aeolian::travelling::band_grid;
 use crate::model::standards::{
     SEARCH_BAND_POINTS, SEARCH_ITERATIONS, SEARCH_MARGIN, SEARCH_MAX_PER_END, SEARCH_PARTICLES,
     SEARCH_SEED,

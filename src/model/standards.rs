@@ -61,12 +61,18 @@ pub(crate) const MESSENGER_ELEMENTS: usize = 4;
 /// each arm's internal resonances are the whole answer (converged).
 pub(crate) const IMPEDANCE_MESSENGER_ELEMENTS: usize = 8;
 
-/// Frequencies across the band of a reported fast-path response (and the
-/// default `response.points`).
+/// Frequencies across the band of a judged (travelling-wave) response as
+/// reported (the default `response.points`; the grid is converged there,
+/// docs/physics.md §9).
 pub(crate) const REPORT_BAND_POINTS: usize = 120;
 
 /// Frequencies across the band per scenario while the optimiser searches.
 pub(crate) const SEARCH_BAND_POINTS: usize = 48;
+
+/// Governing frequencies of the judge (local maxima of the worst ratio,
+/// largest first) at which the harmonic balance checks a design
+/// (docs/physics.md §7c).
+pub(crate) const GOVERNING_FREQUENCIES: usize = 3;
 
 /// Messenger loss factor when a damper record leaves it null: typical of
 /// stranded steel messengers (RTE's PoliMi models use 0.077–0.133).

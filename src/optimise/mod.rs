@@ -289,7 +289,7 @@ fn score(
     verify: bool,
     slots: &[Slot],
 ) -> Result<(f64, Option<f64>), EvalError> {
-    let fast = objective.fast_worst(slots, REPORT_BAND_POINTS)?;
+    let fast = objective.judge_worst(slots, REPORT_BAND_POINTS)?;
     let full = if verify {
         Some(objective.full_worst(slots)?)
     } else {

@@ -1,13 +1,13 @@
 //! The optimiser's objective: the worst strain ratio of a design over the
-//! band, over every scenario and every counted clamp location, on the fast
-//! path. Also the whole vector of those ratios, which the minimax refinement
+//! band, over every scenario and every counted clamp location, on the judge
+//! (the travelling-wave model, docs/physics.md §7a). Also the whole vector of those ratios, which the minimax refinement
 //! linearises as its constraints. Counts evaluations and honours cancellation.
 
 use super::control::{CancelToken, Progress};
 use super::space::{place_slots, Slot};
-use crate::aeolian::travelling::{band_grid, TravellingWaveModel};
 use crate::aeolian::resonance::full_response;
 use crate::aeolian::settings::AeolianSettings;
+use crate::aeolian::travelling::{band_grid, judge};
 use crate::aeolian::ResponseError;
 use crate::fem::mesh::MeshSpec;
 use crate::model::Span;
@@ -89,7 +89,7 @@ impl<'a> Objective<'a> {
         }
     }
 
-    /// The worst ratio and all ratios of a design on the fast path.
+    /// The worst ratio and all ratios of a design on the judge.
     pub(crate) fn evaluate(&self, slots: &[Slot]) -> Result<Evaluation, EvalError> {
         if self.cancel.is_cancelled() {
             return Err(EvalError::Cancelled);
@@ -101,8 +101,7 @@ impl<'a> Objective<'a> {
             .map(|sc| {
                 let mut span = placed.clone();
                 span.tension_n = sc.tension_n;
-                let r =
-                    TravellingWaveModel::new(&span, &self.mesh)?.response(&sc.settings, &sc.grid_hz, &[])?;
+                let r = judge(&span, &sc.settings, &self.mesh, &sc.grid_hz, &[])?.response;
                 Ok(r.resonances
                     .iter()
                     .flat_map(|res| res.clamps.iter().filter(|c| c.counted).map(|c| c.ratio))
@@ -145,16 +144,15 @@ impl<'a> Objective<'a> {
         }
     }
 
-    /// Worst ratio of a design on the fast path at `points` frequencies per scenario.
-    pub(crate) fn fast_worst(&self, slots: &[Slot], points: usize) -> Result<f64, EvalError> {
+    /// Worst ratio of a design on the judge at `points` frequencies per scenario.
+    pub(crate) fn judge_worst(&self, slots: &[Slot], points: usize) -> Result<f64, EvalError> {
         let placed = place_slots(&self.span, slots);
         let mut worst: f64 = 0.0;
         for sc in &self.scenarios {
             let mut span = placed.clone();
             span.tension_n = sc.tension_n;
-            let r = TravellingWaveModel::new(&span, &self.mesh)
-                .map_err(ResponseError::from)?
-                .response(&sc.settings, &band_grid(&sc.settings, points), &[])?;
+            let grid = band_grid(&sc.settings, points);
+            let r = judge(&span, &sc.settings, &self.mesh, &grid, &[])?.response;
             worst = worst.max(r.worst_ratio());
         }
         Ok(worst)

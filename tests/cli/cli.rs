@@ -132,7 +132,7 @@ fn response_and_impedance_write_their_svg_plots() {
     let text = std::fs::read_to_string(&imp).unwrap();
     assert!(text.starts_with("<svg") && text.trim_end().ends_with("</svg>"));
     let case = r#"{"conductor": "acsr-240-40", "span": {"length_m": 80, "tension": {"rts_percent": 20}},
-                   "dampers": [{"damper": "thesis-4r", "end": "A", "distance_m": 1.1}], "response": {"model": "fast", "points": 20}}"#;
+                   "dampers": [{"damper": "thesis-4r", "end": "A", "distance_m": 1.1}], "response": {"model": "travelling_wave", "points": 20}}"#;
     let resp = dir.join("strain.svg");
     let envelope = dir.join("envelope.svg");
     let (ok, out, err) = stockbridge(

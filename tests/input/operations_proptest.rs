@@ -28,7 +28,7 @@ fn case(
              "end": if end_b { "B" } else { "A" }, "distance_m": d2}
         ],
         "modes": {"count": count},
-        "response": {"model": "fast", "points": 16}
+        "response": {"model": "travelling_wave", "points": 16}
     })
 }
 

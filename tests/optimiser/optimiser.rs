@@ -31,7 +31,7 @@ fn fast_ratio(d: f64) -> f64 {
         {"damper": "thesis-4r", "end": "A", "distance_m": d, "outer_arm": "left"},
         {"damper": "thesis-4r", "end": "B", "distance_m": d, "outer_arm": "left"}
     ]);
-    c["response"] = json!({"model": "fast", "points": 48});
+    c["response"] = json!({"model": "travelling_wave", "points": 48});
     let r = operations::response(&c.to_string()).unwrap();
     r.response.worst.map_or(0.0, |w| w.ratio)
 }

@@ -6,9 +6,9 @@
 //! f, so it is compared on a fine grid and the envelope is what must agree.
 
 use crate::common::*;
-use stockbridge::aeolian::travelling::{band_grid, TravellingWaveModel as FastModel};
 use stockbridge::aeolian::resonance::full_response;
 use stockbridge::aeolian::response::SpanResponse;
+use stockbridge::aeolian::travelling::{band_grid, TravellingWaveModel as FastModel};
 use stockbridge::fem::mesh::MeshSpec;
 
 fn worst_at(r: &SpanResponse, location: &str) -> f64 {

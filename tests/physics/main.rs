@@ -26,6 +26,8 @@ mod classical_energy_balance;
 mod fast_path_vs_full_span;
 mod light_damper_first_order;
 mod semi_infinite_end_model;
+mod travelling_wave_judge;
+mod vanishing_damper;
 
 // Aeolian laws: wind power, self-damping, strain, fatigue.
 mod cigre_safe_border_line;
