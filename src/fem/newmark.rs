@@ -2,6 +2,12 @@
 //! M ü + C u̇ + K u = F(t) on the skyline matrices: unconditionally stable and
 //! free of numerical damping, it checks the frequency-domain response in the
 //! time domain (docs/physics.md §9.8) and reruns the thesis's forced runs (its §4.2).
+//! A damping matrix and a load that follow the motion
+//! ([`Newmark::run_with_damping`]) carry local amplitude-dependent forces,
+//! such as the self-damping and the locked wind of the harmonic balance (§7c)
+//! evaluated on the current state.
+
+use std::borrow::Cow;
 
 use super::FemError;
 use crate::linalg::skyline::{combine, LdlFactor, SkylineMatrix};
@@ -51,8 +57,9 @@ pub struct History {
 #[derive(Debug, Clone)]
 pub struct Newmark<'a> {
     k: &'a SkylineMatrix<f64>,
-    /// None when C is identically zero (its mat-vec is then skipped).
-    c: Option<&'a SkylineMatrix<f64>>,
+    /// None when C is identically zero (its mat-vec is then skipped); owned
+    /// once [`Newmark::set_damping`] has replaced it.
+    c: Option<Cow<'a, SkylineMatrix<f64>>>,
     m: &'a SkylineMatrix<f64>,
     dt: f64,
     effective: LdlFactor<f64>,
@@ -88,7 +95,7 @@ impl<'a> Newmark<'a> {
         let c_nonzero = (0..n).any(|j| c.column(j).iter().any(|&v| v != 0.0));
         Ok(Newmark {
             k,
-            c: c_nonzero.then_some(c),
+            c: c_nonzero.then_some(Cow::Borrowed(c)),
             m,
             dt: dt_s,
             effective,
@@ -120,7 +127,7 @@ impl<'a> Newmark<'a> {
         assert_eq!(f0.len(), n, "load has the wrong length");
         let mut rhs = f0.to_vec();
         let ku = self.k.mul_vec(&state.displacement);
-        let cv = match self.c {
+        let cv = match &self.c {
             Some(c) => c.mul_vec(&state.velocity),
             None => vec![0.0; n],
         };
@@ -153,7 +160,7 @@ impl<'a> Newmark<'a> {
     fn effective_load(&mut self, co: &Coefficients, state: &State, f_next: &[f64]) {
         weighted_state(&mut self.work, state, [co.a0, co.a2, co.a3]);
         self.m.mul_vec_into(&self.work, &mut self.rhs);
-        if let Some(c) = self.c {
+        if let Some(c) = &self.c {
             weighted_state(&mut self.work, state, [co.a1, co.a4, co.a5]);
             c.mul_vec_into(&self.work, &mut self.cv);
             for (r, &x) in self.rhs.iter_mut().zip(&self.cv) {
@@ -163,6 +170,84 @@ impl<'a> Newmark<'a> {
         for (r, &f) in self.rhs.iter_mut().zip(f_next) {
             *r += f;
         }
+    }
+
+    /// Replaces the damping matrix by `c` (symmetric, K's profile) and
+    /// refactorises the effective matrix; the state is left as it is.
+    pub fn set_damping(&mut self, c: SkylineMatrix<f64>) -> Result<(), FemError> {
+        let dt = self.dt;
+        let effective_matrix = combine(&[
+            (1.0, self.k),
+            (GAMMA / (BETA * dt), &c),
+            (1.0 / (BETA * dt * dt), self.m),
+        ])?;
+        self.effective.refactor(&effective_matrix)?;
+        let nonzero = (0..c.n()).any(|j| c.column(j).iter().any(|&v| v != 0.0));
+        self.c = nonzero.then_some(Cow::Owned(c));
+        Ok(())
+    }
+
+    /// Replaces the damping matrix mid-run and corrects the state's
+    /// acceleration by −M⁻¹(C_new − C_old)v, so the equation of motion still
+    /// holds at this instant (the step's predictor reads it). `mass` is the
+    /// factorised M.
+    pub fn replace_damping(
+        &mut self,
+        state: &mut State,
+        c: SkylineMatrix<f64>,
+        mass: &LdlFactor<f64>,
+    ) -> Result<(), FemError> {
+        let mut delta = c.mul_vec(&state.velocity);
+        if let Some(old) = &self.c {
+            for (d, o) in delta.iter_mut().zip(old.mul_vec(&state.velocity)) {
+                *d -= o;
+            }
+        }
+        mass.solve_in_place(&mut delta);
+        for (a, d) in state.acceleration.iter_mut().zip(&delta) {
+            *a -= d;
+        }
+        self.set_damping(c)
+    }
+
+    /// As [`Newmark::run`], with forces that follow the motion: at the first
+    /// step and then every `refresh_steps` steps (at least 1),
+    /// `damping(state)` gives the C used until the next refresh (the
+    /// acceleration is re-equilibrated to it, see [`Newmark::replace_damping`]), so a local
+    /// amplitude-dependent damping force C(state)·u̇ is implicit within each
+    /// step and frozen over a refresh interval (the amplitude it depends on
+    /// changes over many periods, not within one); and `load(t, state, f)`
+    /// writes the load at the new time t from the state at the step's start
+    /// (explicit: for a force that follows the motion but is not a damping
+    /// of every mode, such as a wind locked to one frequency).
+    pub fn run_with_damping<L, D, O>(
+        &mut self,
+        state: &mut State,
+        steps: usize,
+        refresh_steps: usize,
+        mut load: L,
+        mut damping: D,
+        mut observe: O,
+    ) -> Result<(), FemError>
+    where
+        L: FnMut(f64, &State, &mut [f64]),
+        D: FnMut(&State) -> Result<SkylineMatrix<f64>, FemError>,
+        O: FnMut(&State),
+    {
+        let refresh = refresh_steps.max(1);
+        let mass = LdlFactor::factor(self.m)?;
+        let mut f = vec![0.0; self.n()];
+        let t0 = state.time_s;
+        for s in 1..=steps {
+            if (s - 1) % refresh == 0 {
+                self.replace_damping(state, damping(state)?, &mass)?;
+            }
+            f.fill(0.0);
+            load(t0 + s as f64 * self.dt, state, &mut f);
+            self.step(state, &f);
+            observe(state);
+        }
+        Ok(())
     }
 
     /// Runs `steps` steps. `load(t, f)` writes the load at time t into f (zeroed
@@ -324,6 +409,31 @@ mod tests {
         // Sampling a sinusoid 16.5 times a period misses its peak by < 2 %.
         assert!((peak - exact).abs() < 0.02 * exact, "{peak} vs {exact}");
         assert!(peak <= exact * (1.0 + 1e-9));
+    }
+
+    /// A damping refreshed from the state every step that always returns the
+    /// same c reproduces the run with that c fixed, to rounding.
+    #[test]
+    fn state_dependent_damping_equal_to_a_constant_reproduces_it() {
+        let (k, m, c) = (one(400.0), one(1.0), one(2.0));
+        let dt = 0.005;
+        let start = || {
+            let mut s = State::at_rest(1);
+            s.displacement[0] = 1.0;
+            s.acceleration[0] = -400.0;
+            s
+        };
+        let mut fixed = Newmark::new(&k, &c, &m, dt).unwrap();
+        let mut a = start();
+        fixed.run(&mut a, 400, |_, _| {}, |_| {});
+        let zero = one(0.0);
+        let mut varying = Newmark::new(&k, &zero, &m, dt).unwrap();
+        let mut b = start();
+        varying
+            .run_with_damping(&mut b, 400, 1, |_, _, _| {}, |_| Ok(one(2.0)), |_| {})
+            .unwrap();
+        assert!((a.displacement[0] - b.displacement[0]).abs() < 1e-12);
+        assert!((a.velocity[0] - b.velocity[0]).abs() < 1e-12);
     }
 
     #[test]
