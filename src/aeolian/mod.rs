@@ -2,7 +2,8 @@
 //! self-damping (`self_damping`), bending stress and strain near a clamp
 //! (`strain`), fatigue (`fatigue`, `life`) — and the energy balance that
 //! combines them on the structural response (`balance`; the full-span model
-//! `resonance` and the fast path `fast`, both reporting through `response`)
+//! `resonance` and the fast path `fast`, both reporting through `response`;
+//! the self-consistent harmonic balance `harmonic`, §7c)
 //! (docs/physics.md §5–8). Pure functions of model types in SI units: the
 //! settings arrive resolved (`settings`), and nothing here reads a file or
 //! knows a JSON path; meshes, modes and end models are `fem`'s.
@@ -10,6 +11,7 @@
 pub mod balance;
 pub mod fast;
 pub mod fatigue;
+pub mod harmonic;
 pub mod life;
 pub mod resonance;
 pub mod response;
