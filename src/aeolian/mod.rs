@@ -11,6 +11,7 @@ pub mod balance;
 pub mod fast;
 pub mod fatigue;
 pub mod life;
+pub mod modal;
 pub mod resonance;
 pub mod response;
 pub mod self_damping;

@@ -56,7 +56,9 @@ impl WaveConvention {
     pub fn amplitude_m(self, forward_m: f64, backward_m: f64) -> f64 {
         match self {
             WaveConvention::LoopMax => forward_m + backward_m,
-            WaveConvention::Energy => (2.0 * (forward_m * forward_m + backward_m * backward_m)).sqrt(),
+            WaveConvention::Energy => {
+                (2.0 * (forward_m * forward_m + backward_m * backward_m)).sqrt()
+            }
         }
     }
 

@@ -6,8 +6,8 @@
 //! with its path instead of a silently ignored value. A catalogue entry and a
 //! user's own object share one type, so both obey the same schema.
 
-use crate::aeolian::settings::WaveConvention;
 use crate::aeolian::response::ClampKind;
+use crate::aeolian::settings::WaveConvention;
 pub(crate) use crate::catalogue::records::{ArmData, ConductorData, DamperData};
 use crate::model::{End, Support};
 use serde::de::{self, MapAccess, Visitor};

@@ -3,7 +3,6 @@
 //! laws themselves are the aeolian layer's; this layer makes sure a request
 //! names something that exists and holds sensible numbers.
 
-use crate::aeolian::settings::WaveConvention;
 use super::case::{
     ConductorData, EnduranceSource, LimitSpec, MeshOverrides, ModesRequest, SelfDampingSpec,
     WindDistribution, WindSpec,
@@ -12,6 +11,7 @@ use super::error::join;
 use super::resolver::{known_list, or_root, Resolver};
 use crate::aeolian::response::ClampKind;
 use crate::aeolian::self_damping::{Exponent, ExponentOverrides, SelfDampingPreset};
+use crate::aeolian::settings::WaveConvention;
 use crate::aeolian::wind::PowerCurve;
 use crate::aeolian::AeolianError;
 use crate::catalogue::{Catalogue, CIGRE, FOTI_MARTINELLI_2018};

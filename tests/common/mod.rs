@@ -120,3 +120,49 @@ pub fn thesis_4r_damper(loss_factor: f64) -> Damper {
         arms: [right, left],
     }
 }
+
+/// ACSR 240/40 (`acsr-240-40`) span with one catalogue damper per end at
+/// `distance_m`, resolved by the input layer exactly as a case would be
+/// (its documented defaults, heavier counterweight outer).
+pub fn acsr_240_40_span_with(
+    length_m: f64,
+    rts_fraction: f64,
+    damper_id: &str,
+    distance_m: f64,
+) -> Span {
+    let case = serde_json::json!({
+        "conductor": "acsr-240-40",
+        "span": {"length_m": length_m, "tension": {"rts_percent": 100.0 * rts_fraction}, "supports": "clamped"},
+        "dampers": [
+            {"damper": damper_id, "end": "A", "distance_m": distance_m},
+            {"damper": damper_id, "end": "B", "distance_m": distance_m}
+        ]
+    });
+    stockbridge::input::load_case(&case.to_string())
+        .unwrap_or_else(|e| panic!("{damper_id}: {e}"))
+        .span
+}
+
+/// The damper with every mass, inertia and stiffness times `factor` (its
+/// geometry and loss factors kept): a vanishing damper as `factor` → 0
+/// (docs/physics.md §9.10).
+pub fn scaled_damper(damper: &Damper, factor: f64) -> Damper {
+    let mut d = damper.clone();
+    d.clamp_mass_kg *= factor;
+    d.clamp_inertia_kg_m2 *= factor;
+    for a in d.arms.iter_mut() {
+        a.ei_nm2 *= factor;
+        a.mass_kg_m *= factor;
+        a.counterweight_kg *= factor;
+        a.inertia_kg_m2 *= factor;
+    }
+    d
+}
+
+/// The span with every damper scaled by [`scaled_damper`].
+pub fn with_scaled_dampers(mut span: Span, factor: f64) -> Span {
+    for p in span.dampers.iter_mut() {
+        p.damper = scaled_damper(&p.damper, factor);
+    }
+    span
+}

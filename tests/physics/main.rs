@@ -25,6 +25,10 @@ mod thesis_damper_mass_terms;
 mod classical_energy_balance;
 mod fast_path_vs_full_span;
 mod light_damper_first_order;
+mod modal_classical_energy_balance;
+mod modal_light_damper_first_order;
+mod modal_thesis_damper_372m;
+mod modal_vanishing_damper;
 mod semi_infinite_end_model;
 
 // Aeolian laws: wind power, self-damping, strain, fatigue.

@@ -1,0 +1,897 @@
+//! The full span on its damped modes (docs/physics.md §7b, `"model": "modal"`).
+//!
+//! Why: the older full-span model (`resonance`) drove the *undamped* coupled
+//! modes. A damper whose own resonance lies in the band hybridises with span
+//! modes there, and driving such a hybrid gave envelopes (and strains) that
+//! no damped system has: a vanishing damper did not return the bare span.
+//! Here the messengers' loss is part of the eigenproblem,
+//! (K + iK_η)φ = λMφ (complex symmetric, the conductor lossless), so a
+//! damper's own resonance becomes one heavily damped mode and the span modes
+//! keep their own damped shapes.
+//!
+//! Steps, one function each:
+//! 1. [`damped_modes`]: every undamped mode of the band (Sturm-count solver,
+//!    `fem::modes`) starts a complex shift-invert iteration on the skyline
+//!    LDLᵀ, shifted at the start's Rayleigh quotient (the undamped λ plus its
+//!    first-order loss term); slow convergence switches to Rayleigh-quotient
+//!    shifts. Two starts that reach the same mode: the later one is rerun with
+//!    the found modes projected out (unconjugated M-bilinear form), so every
+//!    undamped mode maps to a distinct damped one. Unconverged is an error.
+//! 2. Per mode, loops between the minima of the conductor's |φ| (a damped
+//!    mode has no zero crossings), each loop's maximum Y_i, and the exact
+//!    messenger dissipation ½ω φ_dᴴK_η,d φ_d; the energy balance
+//!    (`balance::solve_balance`) scales the shape.
+//! 3. The report of every mode through `response::ResonanceReport`, labelled
+//!    `damper_local` when more than half its kinetic energy is in the dampers.
+
+use super::balance::{solve_balance, Balance, Loops};
+use super::resonance::Envelope;
+use super::response::{
+    ClampEvaluator, DamperAmplitudes, ResonanceReport, ResonanceResult, SpanResponse,
+};
+use super::settings::AeolianSettings;
+use super::ResponseError;
+use crate::fem::assembly::System;
+use crate::fem::beam::{shape, shape_slope};
+use crate::fem::damper::{counterweight_displacements, dissipated_power_w};
+use crate::fem::mesh::MeshSpec;
+use crate::fem::modes::{span_modes, Mode, ModeRange};
+use crate::fem::waves::loop_length_m;
+use crate::fem::FemError;
+use crate::linalg::skyline::{combine, LdlFactor, LinalgError, SkylineMatrix};
+use crate::model::standards::BENDING_POINT_M;
+use crate::model::{End, Span, Support};
+use num_complex::Complex64;
+use rayon::prelude::*;
+use std::f64::consts::PI;
+
+/// Scale-invariant backward error a damped mode must reach:
+/// ‖(K+iK_η)φ − λMφ‖ / (‖|K+iK_η||φ|‖ + |λ|‖|M||φ|‖), the matrices' entries
+/// and φ's taken in modulus. Entrywise moduli because the graded conductor
+/// mesh makes (K+iK_η)φ cancel by up to ~10⁷ on a damper's own mode: the
+/// rounding of the product alone then exceeds 1e-10 of ‖(K+iK_η)φ‖.
+pub const BACKWARD_ERROR_TOL: f64 = 1e-10;
+/// Inverse iterations at the fixed shift before a mode counts as slow.
+const FIXED_SHIFT_ITERATIONS: usize = 2;
+/// A fixed-shift step that shrinks the backward error by less than this
+/// factor is slow: the shift then follows the Rayleigh quotient.
+const SLOW_REDUCTION: f64 = 0.05;
+/// Iterations (of both kinds) before a mode is refused.
+const MAX_ITERATIONS: usize = 40;
+/// Two results are one mode when their eigenvalues agree to this (relative)…
+const SAME_LAMBDA_REL: f64 = 1e-6;
+/// …and their shapes are this parallel (squared Hermitian M-cosine).
+const SAME_SHAPE_COS2: f64 = 0.5;
+/// Deflation radius of a rerun, in units of the distance from its shift to
+/// the mode it found twice; doubled while it keeps finding found modes.
+const DEFLATION_RADIUS_START: f64 = 3.0;
+const DEFLATION_ATTEMPTS: usize = 12;
+/// Samples of |w| per element when looking for loop minima and maxima.
+const SAMPLES_PER_ELEMENT: usize = 2;
+/// Two loop minima closer than this fraction of the loop length λ/2 are one.
+const MIN_LOOP_FRACTION: f64 = 0.5;
+
+/// One complex mode of (K + iK_η)φ = λMφ.
+#[derive(Debug, Clone)]
+pub struct DampedMode {
+    /// Global index (1 = lowest) of the undamped mode it started from.
+    pub undamped_index: usize,
+    pub lambda: Complex64,
+    /// f_n = √(Re λ)/2π.
+    pub frequency_hz: f64,
+    /// 2ζ_n = Im λ / Re λ.
+    pub two_zeta: f64,
+    /// φᴴ(M − M_c)φ / φᴴMφ: the share of kinetic energy in the dampers.
+    pub damper_kinetic_fraction: f64,
+    /// The backward error it converged to.
+    pub backward_error: f64,
+    /// Shape over the global DOFs, normalised φᵀMφ = 1 (unconjugated).
+    pub vector: Vec<Complex64>,
+}
+
+/// A span's damped modes in the band, on the system they solve.
+#[derive(Debug, Clone)]
+pub struct DampedModes {
+    pub system: System,
+    /// The mesh the system was built on (raised to the band's top).
+    pub mesh: MeshSpec,
+    /// Modes with f_n in the band, in the order of their undamped starts.
+    pub modes: Vec<DampedMode>,
+}
+
+impl DampedModes {
+    /// Degrees of freedom of the system.
+    pub fn dofs(&self) -> usize {
+        self.system.dofs.count
+    }
+}
+
+/// Response of a span over the band, damped mode by damped mode (§7b).
+/// `damper_numbers` gives each damper of `span.dampers` its number in the
+/// user's case (1-based). The resonances are in the order of the modes.
+pub fn modal_response(
+    span: &Span,
+    settings: &AeolianSettings,
+    mesh: &MeshSpec,
+    damper_numbers: &[usize],
+) -> Result<(SpanResponse, DampedModes), ResponseError> {
+    let modes = damped_modes(span, settings.band_hz(), mesh)?;
+    let evaluator = ClampEvaluator::new(settings, span.tension_n, span.conductor.ei_min_nm2)?;
+    let results: Vec<ResonanceResult> = modes
+        .modes
+        .par_iter()
+        .map(|mode| {
+            mode_result(
+                span,
+                &modes.system,
+                mode,
+                settings,
+                &evaluator,
+                damper_numbers,
+            )
+        })
+        .collect();
+    Ok((SpanResponse::new(results), modes))
+}
+
+/// The damped modes with f_n in `band_hz` = [f_lo, f_hi), one per undamped
+/// mode of the band.
+pub fn damped_modes(
+    span: &Span,
+    band_hz: [f64; 2],
+    mesh: &MeshSpec,
+) -> Result<DampedModes, FemError> {
+    let [from_hz, to_hz] = band_hz;
+    let undamped = span_modes(span, ModeRange::Interval { from_hz, to_hz }, mesh)?;
+    let system = undamped.system;
+    let pencil = Pencil::new(&system)?;
+    let found: Result<Vec<DampedMode>, FemError> = undamped
+        .modes
+        .par_iter()
+        .map(|start| pencil.refine(start, &[]))
+        .collect();
+    let mut found = found?;
+    rerun_duplicates(&pencil, &undamped.modes, &mut found)?;
+    found.retain(|m| m.frequency_hz >= from_hz && m.frequency_hz < to_hz);
+    Ok(DampedModes {
+        system,
+        mesh: undamped.mesh,
+        modes: found,
+    })
+}
+
+/// A found mode projected out of later iterates: φ and Mφ.
+struct Deflated<'a> {
+    vector: &'a [Complex64],
+    mass_vector: Vec<Complex64>,
+}
+
+/// Reruns, in order, every start whose mode an earlier start already found:
+/// a two-vector block (the found mode and the start) is iterated at the
+/// start's shift and split by Rayleigh–Ritz, the other found modes near the
+/// shift projected out. The pair may be nearly degenerate (one damper's own
+/// mode at each end), which a single vector cannot separate.
+fn rerun_duplicates(
+    pencil: &Pencil,
+    starts: &[Mode],
+    found: &mut [DampedMode],
+) -> Result<(), FemError> {
+    for i in 0..found.len() {
+        let Some(j) = (0..i).find(|&j| pencil.same_mode(&found[j], &found[i])) else {
+            continue;
+        };
+        let shift = pencil.start(&starts[i]).theta;
+        let mut radius = DEFLATION_RADIUS_START * (found[j].lambda - shift).norm();
+        let mut attempt = 0;
+        let [kept, new] = loop {
+            let near: Vec<Deflated> = found
+                .iter()
+                .enumerate()
+                .filter(|&(k, m)| k != i && k != j && (m.lambda - shift).norm() <= radius)
+                .map(|(_, m)| Deflated {
+                    vector: &m.vector,
+                    mass_vector: pencil.mass_times(&m.vector),
+                })
+                .collect();
+            let all = near.len() + 2 == found.len();
+            let pair = pencil.refine_pair(&found[j], &starts[i], shift, &near)?;
+            let again = found
+                .iter()
+                .enumerate()
+                .find(|&(k, m)| k != i && k != j && pencil.same_mode(m, &pair[1]));
+            match again {
+                None => break pair,
+                Some(_) if all || attempt >= DEFLATION_ATTEMPTS => {
+                    return Err(not_converged(&pair[1]));
+                }
+                Some((_, m)) => radius = 2.0 * radius.max((m.lambda - shift).norm()),
+            }
+            attempt += 1;
+        };
+        found[j] = kept;
+        found[i] = new;
+    }
+    Ok(())
+}
+
+/// The two Ritz pairs of the pencil on span{Y₁, Y₂} at shift σ, Y = A⁻¹MX:
+/// G = YᵀMX (≈ Yᵀ(K+iK_η−σM)Y) and H = YᵀMY, det(G − κH) = 0, λ = σ + κ.
+/// Returns the coefficient vectors of the two roots.
+fn ritz_pair(g: [[Complex64; 2]; 2], h: [[Complex64; 2]; 2]) -> [[Complex64; 2]; 2] {
+    let c2 = h[0][0] * h[1][1] - h[0][1] * h[0][1];
+    let c1 = -(g[0][0] * h[1][1] + g[1][1] * h[0][0] - 2.0 * g[0][1] * h[0][1]);
+    let c0 = g[0][0] * g[1][1] - g[0][1] * g[0][1];
+    let mut root = (c1 * c1 - 4.0 * c2 * c0).sqrt();
+    if (c1.conj() * root).re < 0.0 {
+        root = -root;
+    }
+    let q = -0.5 * (c1 + root);
+    let kappas = [q / c2, c0 / q];
+    kappas.map(|k| {
+        let row = |a: usize| [g[a][0] - k * h[a][0], g[a][1] - k * h[a][1]];
+        let (r0, r1) = (row(0), row(1));
+        let r = if r0[0].norm() + r0[1].norm() >= r1[0].norm() + r1[1].norm() {
+            r0
+        } else {
+            r1
+        };
+        [r[1], -r[0]]
+    })
+}
+
+fn not_converged(mode: &DampedMode) -> FemError {
+    FemError::Linalg(LinalgError::NotConverged {
+        lambda: mode.lambda.re,
+        residual: mode.backward_error,
+    })
+}
+
+/// The damped pencil (K + iK_η, M) on complex vectors.
+struct Pencil<'a> {
+    system: &'a System,
+    /// K + iK_η.
+    stiffness: SkylineMatrix<Complex64>,
+}
+
+/// An iterate with its products and Rayleigh quotient.
+struct Iterate {
+    x: Vec<Complex64>,
+    mx: Vec<Complex64>,
+    theta: Complex64,
+    error: f64,
+}
+
+impl<'a> Pencil<'a> {
+    fn new(system: &'a System) -> Result<Self, FemError> {
+        let stiffness = combine(&[
+            (Complex64::new(1.0, 0.0), &system.stiffness),
+            (Complex64::new(0.0, 1.0), &system.loss_stiffness),
+        ])?;
+        Ok(Pencil { system, stiffness })
+    }
+
+    fn mass_times(&self, x: &[Complex64]) -> Vec<Complex64> {
+        real_times(&self.system.mass, x)
+    }
+
+    /// The start's iterate: the undamped mode, whose Rayleigh quotient is the
+    /// undamped λ plus i·φᵀK_ηφ (first-order perturbation).
+    fn start(&self, mode: &Mode) -> Iterate {
+        let x: Vec<Complex64> = mode.vector.iter().map(|&v| v.into()).collect();
+        self.iterate(x)
+    }
+
+    /// Normalises x (Hermitian 2-norm) and evaluates its Rayleigh quotient
+    /// xᵀ(K+iK_η)x / xᵀMx and backward error.
+    fn iterate(&self, mut x: Vec<Complex64>) -> Iterate {
+        let norm = hermitian_norm(&x);
+        if norm > 0.0 {
+            x.iter_mut().for_each(|v| *v /= norm);
+        }
+        let kx = self.stiffness.mul_vec(&x);
+        let mx = self.mass_times(&x);
+        let theta = bilinear(&x, &kx) / bilinear(&x, &mx);
+        let residual: Vec<Complex64> = kx.iter().zip(&mx).map(|(k, m)| k - theta * m).collect();
+        let [k_abs, m_abs] = self.magnitudes(&x);
+        let error = hermitian_norm(&residual) / (k_abs + theta.norm() * m_abs);
+        Iterate {
+            x,
+            mx,
+            theta,
+            error: if error.is_finite() {
+                error
+            } else {
+                f64::INFINITY
+            },
+        }
+    }
+
+    /// ‖(|K| + |K_η|)|x|‖ and ‖|M||x|‖: the scale of the rounding errors in
+    /// (K + iK_η)x and Mx, entry by entry.
+    fn magnitudes(&self, x: &[Complex64]) -> [f64; 2] {
+        let s = self.system;
+        let ax: Vec<f64> = x.iter().map(|v| v.norm()).collect();
+        let mut k = vec![0.0; ax.len()];
+        let mut k_eta = vec![0.0; ax.len()];
+        let mut m = vec![0.0; ax.len()];
+        s.stiffness.abs_mul_vec_into(&ax, &mut k);
+        s.loss_stiffness.abs_mul_vec_into(&ax, &mut k_eta);
+        s.mass.abs_mul_vec_into(&ax, &mut m);
+        let norm = |v: &[f64]| v.iter().map(|a| a * a).sum::<f64>().sqrt();
+        let k_sum: Vec<f64> = k.iter().zip(&k_eta).map(|(a, b)| a + b).collect();
+        [norm(&k_sum), norm(&m)]
+    }
+
+    /// (K + iK_η − σM)⁻¹b by the factor, with one step of iterative
+    /// refinement (the LDLᵀ is not pivoted).
+    fn solve_refined(
+        &self,
+        factor: &LdlFactor<Complex64>,
+        sigma: Complex64,
+        b: &[Complex64],
+    ) -> Vec<Complex64> {
+        let mut y = factor.solve(b);
+        let (ky, my) = (self.stiffness.mul_vec(&y), self.mass_times(&y));
+        let mut r: Vec<Complex64> = b
+            .iter()
+            .zip(ky.iter().zip(&my))
+            .map(|(b, (k, m))| b - (k - sigma * m))
+            .collect();
+        factor.solve_in_place(&mut r);
+        y.iter_mut().zip(&r).for_each(|(a, d)| *a += d);
+        y
+    }
+
+    /// LDLᵀ of K + iK_η − σM, nudging σ off an exactly singular pivot.
+    fn factor_at(&self, sigma: Complex64) -> Result<LdlFactor<Complex64>, FemError> {
+        let s = &self.system;
+        let mut factor = LdlFactor::<Complex64>::workspace(&s.stiffness);
+        let mut shift = sigma;
+        let mut last = None;
+        for _ in 0..4 {
+            let terms = [
+                (Complex64::new(1.0, 0.0), &s.stiffness),
+                (Complex64::new(0.0, 1.0), &s.loss_stiffness),
+                (-shift, &s.mass),
+            ];
+            match factor.refactor_combination_unchecked(&terms) {
+                Ok(()) => return Ok(factor),
+                Err(e @ LinalgError::ZeroPivot { .. }) => {
+                    last = Some(e);
+                    shift *= 1.0 + 1e-12;
+                }
+                Err(e) => return Err(e.into()),
+            }
+        }
+        Err(last.map_or(FemError::Invalid("no factorisation".into()), Into::into))
+    }
+
+    /// Complex shift-invert from an undamped mode, the modes of `deflated`
+    /// projected out after every solve; the shift stays at the start's
+    /// Rayleigh quotient until convergence is slow, then follows it.
+    fn refine(&self, start: &Mode, deflated: &[Deflated]) -> Result<DampedMode, FemError> {
+        let mut x: Vec<Complex64> = start.vector.iter().map(|&v| v.into()).collect();
+        project_out(&mut x, deflated);
+        let mut it = self.iterate(x);
+        let mut factor = None;
+        let mut following = false;
+        for step in 0..MAX_ITERATIONS {
+            if it.error <= BACKWARD_ERROR_TOL {
+                break;
+            }
+            let (solver, shift) = match factor.take() {
+                Some(f) => f,
+                None => (self.factor_at(it.theta)?, it.theta),
+            };
+            let mut y = self.solve_refined(&solver, shift, &it.mx);
+            project_out(&mut y, deflated);
+            let next = self.iterate(y);
+            let slow = next.error > SLOW_REDUCTION * it.error;
+            following |= slow && step + 1 >= FIXED_SHIFT_ITERATIONS;
+            it = next;
+            if !following {
+                factor = Some((solver, shift));
+            }
+        }
+        let mode = self.finish(start.index, it);
+        if mode.backward_error <= BACKWARD_ERROR_TOL {
+            Ok(mode)
+        } else {
+            Err(not_converged(&mode))
+        }
+    }
+
+    /// Block inverse iteration at σ on [the found mode, the start], split by
+    /// Rayleigh–Ritz each step, `deflated` projected out: returns [the found
+    /// mode refined, the other mode of the pair].
+    fn refine_pair(
+        &self,
+        found: &DampedMode,
+        start: &Mode,
+        sigma: Complex64,
+        deflated: &[Deflated],
+    ) -> Result<[DampedMode; 2], FemError> {
+        let mut x: Vec<Complex64> = start.vector.iter().map(|&v| v.into()).collect();
+        project_out(&mut x, deflated);
+        let mut block = [self.iterate(found.vector.clone()), self.iterate(x)];
+        let mut sigma = sigma;
+        for step in 0..MAX_ITERATIONS {
+            if block.iter().all(|it| it.error <= BACKWARD_ERROR_TOL) {
+                break;
+            }
+            // The start's shift first, then each Ritz value in turn.
+            if step >= FIXED_SHIFT_ITERATIONS {
+                sigma = block[step % 2].theta;
+            }
+            let factor = self.factor_at(sigma)?;
+            let y = block.each_ref().map(|it| {
+                let mut y = self.solve_refined(&factor, sigma, &it.mx);
+                project_out(&mut y, deflated);
+                y
+            });
+            let my = y.each_ref().map(|v| self.mass_times(v));
+            let g01 = 0.5 * (bilinear(&y[0], &block[1].mx) + bilinear(&y[1], &block[0].mx));
+            let g = [
+                [bilinear(&y[0], &block[0].mx), g01],
+                [g01, bilinear(&y[1], &block[1].mx)],
+            ];
+            let h01 = 0.5 * (bilinear(&y[0], &my[1]) + bilinear(&y[1], &my[0]));
+            let h = [
+                [bilinear(&y[0], &my[0]), h01],
+                [h01, bilinear(&y[1], &my[1])],
+            ];
+            block = ritz_pair(g, h).map(|c| {
+                let v: Vec<Complex64> = y[0]
+                    .iter()
+                    .zip(&y[1])
+                    .map(|(a, b)| c[0] * a + c[1] * b)
+                    .collect();
+                self.iterate(v)
+            });
+        }
+        let cos2 = |it: &Iterate| {
+            let m = self.mass_times(&found.vector);
+            hermitian(&it.x, &m).norm_sqr() / hermitian(&it.x, &it.mx).re
+        };
+        if cos2(&block[1]) > cos2(&block[0]) {
+            block.swap(0, 1);
+        }
+        let [a, b] = block;
+        let pair = [
+            self.finish(found.undamped_index, a),
+            self.finish(start.index, b),
+        ];
+        match pair.iter().find(|m| m.backward_error > BACKWARD_ERROR_TOL) {
+            Some(m) => Err(not_converged(m)),
+            None => Ok(pair),
+        }
+    }
+
+    /// The converged iterate as a mode: φᵀMφ = 1, f_n, 2ζ_n and the
+    /// dampers' share of the kinetic energy.
+    fn finish(&self, undamped_index: usize, it: Iterate) -> DampedMode {
+        let lambda = it.theta;
+        let scale = bilinear(&it.x, &it.mx).sqrt();
+        let vector: Vec<Complex64> = it.x.iter().map(|v| v / scale).collect();
+        let total = hermitian(&it.x, &it.mx).re;
+        let conductor = hermitian(&it.x, &real_times(&self.system.conductor_mass, &it.x)).re;
+        DampedMode {
+            undamped_index,
+            lambda,
+            frequency_hz: lambda.re.max(0.0).sqrt() / (2.0 * PI),
+            two_zeta: lambda.im / lambda.re,
+            damper_kinetic_fraction: if total > 0.0 {
+                (total - conductor) / total
+            } else {
+                0.0
+            },
+            backward_error: it.error,
+            vector,
+        }
+    }
+
+    /// Whether two results are one mode: eigenvalues equal to
+    /// `SAME_LAMBDA_REL` and shapes parallel in the Hermitian M-product.
+    fn same_mode(&self, a: &DampedMode, b: &DampedMode) -> bool {
+        if (a.lambda - b.lambda).norm() > SAME_LAMBDA_REL * b.lambda.norm() {
+            return false;
+        }
+        let (ma, mb) = (self.mass_times(&a.vector), self.mass_times(&b.vector));
+        let ab = hermitian(&a.vector, &mb).norm_sqr();
+        let aa = hermitian(&a.vector, &ma).re;
+        let bb = hermitian(&b.vector, &mb).re;
+        ab > SAME_SHAPE_COS2 * aa * bb
+    }
+}
+
+/// x ← x − Σ φ_j (φ_jᵀ M x): the oblique projection that removes found
+/// modes of a complex-symmetric pencil (their φᵀMφ = 1).
+fn project_out(x: &mut [Complex64], deflated: &[Deflated]) {
+    for d in deflated {
+        let c = bilinear(&d.mass_vector, x);
+        for (xi, &p) in x.iter_mut().zip(d.vector) {
+            *xi -= c * p;
+        }
+    }
+}
+
+/// A real skyline matrix times a complex vector.
+fn real_times(a: &SkylineMatrix<f64>, x: &[Complex64]) -> Vec<Complex64> {
+    let re: Vec<f64> = x.iter().map(|v| v.re).collect();
+    let im: Vec<f64> = x.iter().map(|v| v.im).collect();
+    let (ar, ai) = (a.mul_vec(&re), a.mul_vec(&im));
+    ar.into_iter()
+        .zip(ai)
+        .map(|(r, i)| Complex64::new(r, i))
+        .collect()
+}
+
+/// xᵀy, unconjugated.
+fn bilinear(x: &[Complex64], y: &[Complex64]) -> Complex64 {
+    x.iter().zip(y).map(|(a, b)| a * b).sum()
+}
+
+/// xᴴy.
+fn hermitian(x: &[Complex64], y: &[Complex64]) -> Complex64 {
+    x.iter().zip(y).map(|(a, b)| a.conj() * b).sum()
+}
+
+fn hermitian_norm(x: &[Complex64]) -> f64 {
+    x.iter().map(|v| v.norm_sqr()).sum::<f64>().sqrt()
+}
+
+/// The balance and report of one damped mode.
+fn mode_result(
+    span: &Span,
+    system: &System,
+    mode: &DampedMode,
+    settings: &AeolianSettings,
+    evaluator: &ClampEvaluator,
+    damper_numbers: &[usize],
+) -> ResonanceResult {
+    let f = mode.frequency_hz;
+    let omega = 2.0 * PI * f;
+    let q = &mode.vector;
+    let (lengths, peaks) = loops_of(span, system, q, f);
+    let locals: Vec<Vec<Complex64>> = (0..span.dampers.len())
+        .map(|d| system.damper_local(q, d))
+        .collect();
+    let unit_damper_w: Vec<f64> = locals
+        .iter()
+        .zip(&system.dampers)
+        .map(|(local, m)| dissipated_power_w(m, omega, local))
+        .collect();
+    let balance = solve_balance(
+        Loops {
+            lengths_m: &lengths,
+            y_zp_m: &peaks,
+        },
+        f,
+        span.tension_n,
+        unit_damper_w.iter().sum(),
+        settings,
+    );
+    let mut report = ResonanceReport::new(evaluator);
+    report_suspensions(&mut report, span, system, q, balance.scale);
+    report_dampers(
+        &mut report,
+        span,
+        system,
+        q,
+        &locals,
+        &unit_damper_w,
+        damper_numbers,
+        balance.scale,
+    );
+    finish_result(report, mode, &peaks, &balance)
+}
+
+fn finish_result(
+    report: ResonanceReport,
+    mode: &DampedMode,
+    peaks: &[f64],
+    balance: &Balance,
+) -> ResonanceResult {
+    let y_max_zp_m = balance.scale * peaks.iter().fold(0.0f64, |a, &b| a.max(b));
+    let mut result = report.finish(mode.frequency_hz, y_max_zp_m, balance);
+    result.damper_local = Some(mode.damper_kinetic_fraction > 0.5);
+    result
+}
+
+/// y_b at 89 mm from each clamped span end.
+fn report_suspensions(
+    report: &mut ResonanceReport,
+    span: &Span,
+    system: &System,
+    q: &[Complex64],
+    s: f64,
+) {
+    let l = span.length_m;
+    for (j, end, x, x_clamp) in [
+        (0, End::A, BENDING_POINT_M, 0.0),
+        (1, End::B, l - BENDING_POINT_M, l),
+    ] {
+        if span.supports[j] == Support::Clamped {
+            let y_b = 2.0 * s * system.deflection(q, x).0.norm();
+            report.suspension(end, x_clamp, y_b);
+        }
+    }
+}
+
+/// Both sides of every damper clamp, its power and counterweights.
+#[allow(clippy::too_many_arguments)]
+fn report_dampers(
+    report: &mut ResonanceReport,
+    span: &Span,
+    system: &System,
+    q: &[Complex64],
+    locals: &[Vec<Complex64>],
+    unit_damper_w: &[f64],
+    damper_numbers: &[usize],
+    s: f64,
+) {
+    let l = span.length_m;
+    for (d, placed) in span.dampers.iter().enumerate() {
+        let [minus, plus] = bending_either_side_pp(system, q, placed.x_m);
+        let (inner, outer) = match End::owning(placed.x_m, l) {
+            End::A => (plus, minus),
+            End::B => (minus, plus),
+        };
+        let cw = counterweight_displacements(
+            &placed.damper,
+            placed.arm_sign,
+            &system.dampers[d],
+            &locals[d],
+        );
+        report.damper(DamperAmplitudes {
+            number: damper_numbers.get(d).copied().unwrap_or(d + 1),
+            x_m: placed.x_m,
+            y_b_pp_m: [s * outer, s * inner],
+            power_w: s * s * unit_damper_w[d],
+            counterweight_zp_m: [s * cw[0].norm(), s * cw[1].norm()],
+        });
+    }
+}
+
+/// 2|w(x_d ∓ a) − w(x_d) ± aθ(x_d)| at a = 89 mm, [toward −x, toward +x]:
+/// bending relative to the clamp's rigid motion.
+fn bending_either_side_pp(system: &System, q: &[Complex64], x_d: f64) -> [f64; 2] {
+    let a = BENDING_POINT_M;
+    let (w0, t0) = system.deflection(q, x_d);
+    let side = |sign: f64| {
+        let w = system.deflection(q, x_d + sign * a).0;
+        2.0 * (w - w0 - t0 * (sign * a)).norm()
+    };
+    [side(-1.0), side(1.0)]
+}
+
+/// A sample of |w|² along the span: position, value, element.
+#[derive(Debug, Clone, Copy)]
+struct Sample {
+    x: f64,
+    w2: f64,
+    element: usize,
+}
+
+/// Loop lengths and maxima of |w| of the complex shape q: the span is cut
+/// at the local minima of |w| (polished), minima closer than half a loop
+/// merged, and each loop's largest |w| polished.
+fn loops_of(span: &Span, system: &System, q: &[Complex64], f: f64) -> (Vec<f64>, Vec<f64>) {
+    let samples = sample_w2(system, q);
+    let c = &span.conductor;
+    let half_wave = loop_length_m(span.tension_n, c.ei_min_nm2, c.mass_kg_m, f);
+    let cuts = loop_cuts(system, q, &samples, MIN_LOOP_FRACTION * half_wave);
+    let lengths: Vec<f64> = cuts.windows(2).map(|c| c[1] - c[0]).collect();
+    let peaks = loop_peaks(system, q, &samples, &cuts);
+    (lengths, peaks)
+}
+
+/// |w|² at every node and `SAMPLES_PER_ELEMENT` points inside each element.
+fn sample_w2(system: &System, q: &[Complex64]) -> Vec<Sample> {
+    let x = &system.mesh.nodes_x_m;
+    let per = SAMPLES_PER_ELEMENT + 1;
+    let mut out = Vec::with_capacity(system.mesh.elements() * per + 1);
+    for e in 0..system.mesh.elements() {
+        let le = x[e + 1] - x[e];
+        let qe = element_values(system, q, e);
+        for k in 0..per {
+            let xi = le * k as f64 / per as f64;
+            let w = field(&qe, xi, le)[0];
+            out.push(Sample {
+                x: x[e] + xi,
+                w2: w.norm_sqr(),
+                element: e,
+            });
+        }
+    }
+    let last = system.mesh.elements() - 1;
+    let le = x[last + 1] - x[last];
+    let w = field(&element_values(system, q, last), le, le)[0];
+    out.push(Sample {
+        x: x[last + 1],
+        w2: w.norm_sqr(),
+        element: last,
+    });
+    out
+}
+
+/// Cut positions from x = 0 to x = L: both ends and every interior local
+/// minimum of |w|², polished, kept only `min_gap` from the previous cut (of
+/// two close minima the lower stays) and from the far end.
+fn loop_cuts(system: &System, q: &[Complex64], samples: &[Sample], min_gap: f64) -> Vec<f64> {
+    let x = &system.mesh.nodes_x_m;
+    let (start, end) = (x[0], x[x.len() - 1]);
+    let mut cuts: Vec<(f64, f64)> = vec![(start, 0.0)];
+    for j in 1..samples.len() - 1 {
+        let (a, b, c) = (samples[j - 1].w2, samples[j].w2, samples[j + 1].w2);
+        if !(b < a && b <= c) {
+            continue;
+        }
+        let (at, depth) = polish_minimum(system, q, samples[j]);
+        let previous = cuts.len() - 1;
+        if at - cuts[previous].0 >= min_gap {
+            cuts.push((at, depth));
+        } else if previous > 0 && depth < cuts[previous].1 {
+            cuts[previous] = (at, depth);
+        }
+    }
+    while cuts.len() > 1 && end - cuts[cuts.len() - 1].0 < min_gap {
+        cuts.pop();
+    }
+    let mut positions: Vec<f64> = cuts.into_iter().map(|(x, _)| x).collect();
+    positions.push(end);
+    positions
+}
+
+/// The largest |w| between consecutive cuts, polished.
+fn loop_peaks(system: &System, q: &[Complex64], samples: &[Sample], cuts: &[f64]) -> Vec<f64> {
+    let mut best: Vec<Option<Sample>> = vec![None; cuts.len() - 1];
+    let mut i = 0;
+    for s in samples {
+        while i + 1 < best.len() && s.x > cuts[i + 1] {
+            i += 1;
+        }
+        if best[i].is_none_or(|b| s.w2 > b.w2) {
+            best[i] = Some(*s);
+        }
+    }
+    best.into_iter()
+        .map(|b| b.map_or(0.0, |s| polish_maximum(system, q, s)))
+        .collect()
+}
+
+/// The element's (w₁, θ₁, w₂, θ₂) of q (constrained DOFs zero).
+fn element_values(system: &System, q: &[Complex64], e: usize) -> [Complex64; 4] {
+    let (a, b) = (system.dofs.node[e], system.dofs.node[e + 1]);
+    [a[0], a[1], b[0], b[1]].map(|d| d.map_or(Complex64::new(0.0, 0.0), |i| q[i]))
+}
+
+/// w, w′, w″ of the element's Hermite field at ξ.
+fn field(qe: &[Complex64; 4], xi: f64, le: f64) -> [Complex64; 3] {
+    let n = shape(xi, le);
+    let n1 = shape_slope(xi, le);
+    let s = xi / le;
+    let n2 = [
+        (12.0 * s - 6.0) / (le * le),
+        (6.0 * s - 4.0) / le,
+        (6.0 - 12.0 * s) / (le * le),
+        (6.0 * s - 2.0) / le,
+    ];
+    let mut out = [Complex64::new(0.0, 0.0); 3];
+    for (a, v) in qe.iter().enumerate() {
+        out[0] += n[a] * v;
+        out[1] += n1[a] * v;
+        out[2] += n2[a] * v;
+    }
+    out
+}
+
+/// Newton steps on g(ξ) = d|w|²/dξ / 2 = Re(w̄w′) from a sample, inside its
+/// element; `maximum` picks the kind of stationary point sought. Returns
+/// (x, |w|²) of the best point seen.
+fn polish_stationary(system: &System, q: &[Complex64], s: Sample, maximum: bool) -> (f64, f64) {
+    let x = &system.mesh.nodes_x_m;
+    let e = s.element;
+    let le = x[e + 1] - x[e];
+    let qe = element_values(system, q, e);
+    let better = |a: f64, b: f64| if maximum { a > b } else { a < b };
+    let mut xi = s.x - x[e];
+    let mut best = (s.x, s.w2);
+    for _ in 0..8 {
+        let [w, w1, w2] = field(&qe, xi, le);
+        let g = (w.conj() * w1).re;
+        let h = w1.norm_sqr() + (w.conj() * w2).re;
+        if !h.is_finite() || (maximum && h >= 0.0) || (!maximum && h <= 0.0) {
+            break;
+        }
+        let step = g / h;
+        xi = (xi - step).clamp(0.0, le);
+        let v = field(&qe, xi, le)[0].norm_sqr();
+        if better(v, best.1) {
+            best = (x[e] + xi, v);
+        }
+        if step.abs() < 1e-12 * le {
+            break;
+        }
+    }
+    best
+}
+
+/// The polished stationary point from a sample; a sample on a node is
+/// polished in both elements that share it (the point may lie in either).
+fn polish_either_side(system: &System, q: &[Complex64], s: Sample, maximum: bool) -> (f64, f64) {
+    let here = polish_stationary(system, q, s, maximum);
+    let e = s.element;
+    if e == 0 || s.x != system.mesh.nodes_x_m[e] {
+        return here;
+    }
+    let before = polish_stationary(
+        system,
+        q,
+        Sample {
+            element: e - 1,
+            ..s
+        },
+        maximum,
+    );
+    if (before.1 > here.1) == maximum {
+        before
+    } else {
+        here
+    }
+}
+
+fn polish_minimum(system: &System, q: &[Complex64], s: Sample) -> (f64, f64) {
+    polish_either_side(system, q, s, false)
+}
+
+fn polish_maximum(system: &System, q: &[Complex64], s: Sample) -> f64 {
+    polish_either_side(system, q, s, true).1.sqrt()
+}
+
+/// The loop envelope at the mode holding the worst counted clamp: loop
+/// centres and loop maxima of that damped mode, scaled as its balance found.
+#[allow(dead_code)] // for the envelope picture, once `operations` offers this model
+pub(crate) fn worst_envelope(
+    span: &Span,
+    modes: &DampedModes,
+    response: &SpanResponse,
+) -> Result<Option<Envelope>, FemError> {
+    let worst = response
+        .resonances
+        .iter()
+        .enumerate()
+        .map(|(i, r)| {
+            let ratio = r
+                .clamps
+                .iter()
+                .filter(|c| c.counted)
+                .map(|c| c.ratio)
+                .fold(0.0, f64::max);
+            (i, ratio)
+        })
+        .max_by(|a, b| a.1.total_cmp(&b.1));
+    let Some((i, _)) = worst else { return Ok(None) };
+    let (mode, res) = (&modes.modes[i], &response.resonances[i]);
+    let (lengths, peaks) = loops_of(span, &modes.system, &mode.vector, mode.frequency_hz);
+    let peak = peaks.iter().copied().fold(0.0, f64::max);
+    let scale = if peak > 0.0 {
+        res.y_max_zp_m / peak
+    } else {
+        0.0
+    };
+    let mut start = 0.0;
+    let x_m = lengths
+        .iter()
+        .map(|l| {
+            let centre = start + 0.5 * l;
+            start += l;
+            centre
+        })
+        .collect();
+    Ok(Some(Envelope {
+        frequency_hz: res.frequency_hz,
+        x_m,
+        amplitude_zp_m: peaks.iter().map(|p| scale * p).collect(),
+    }))
+}
