@@ -12,6 +12,7 @@ pub mod balance;
 pub mod fatigue;
 pub mod harmonic;
 pub mod life;
+pub mod modal;
 pub mod resonance;
 pub mod response;
 pub mod self_damping;
