@@ -25,7 +25,7 @@
 //!    `damper_local` when more than half its kinetic energy is in the dampers.
 
 use super::balance::{solve_balance, Balance, Loops};
-use super::resonance::Envelope;
+use super::response::Envelope;
 use super::response::{
     ClampEvaluator, DamperAmplitudes, ResonanceReport, ResonanceResult, SpanResponse,
 };
