@@ -20,8 +20,9 @@
 //! [`input::load_response`], [`input::load_optimisation`]); nothing here
 //! reads a JSON path.
 
+use crate::aeolian::harmonic;
 use crate::aeolian::life::{fatigue_summary, FatigueSummary};
-use crate::aeolian::resonance::{full_response_with_system, worst_envelope};
+use crate::aeolian::modal::{modal_response, worst_envelope};
 use crate::aeolian::response::{Envelope, SpanResponse};
 use crate::aeolian::settings::AeolianSettings;
 use crate::aeolian::travelling::{band_grid, judge, Judged, Judgement};
@@ -391,18 +392,23 @@ impl PreparedResponse {
         let compute = |e: ResponseError| OperationError::from_compute(e, "wind.speed_m_s");
         let settings = &self.settings;
         let judged = match self.case.response_model {
-            ResponseModel::TravellingWave | ResponseModel::HarmonicBalance => {
+            ResponseModel::TravellingWave => {
                 let grid = band_grid(settings, self.case.response_points);
                 judge(span, settings, &self.mesh, &grid, &self.numbers).map_err(compute)?
             }
+            ResponseModel::HarmonicBalance => {
+                let grid = band_grid(settings, self.case.response_points);
+                let judged =
+                    judge(span, settings, &self.mesh, &grid, &self.numbers).map_err(compute)?;
+                return self.harmonic(span, judged, assumptions);
+            }
             ResponseModel::Modal => {
-                let (response, solution) =
-                    full_response_with_system(span, settings, &self.mesh, &self.numbers)
-                        .map_err(compute)?;
+                let (response, modes) =
+                    modal_response(span, settings, &self.mesh, &self.numbers).map_err(compute)?;
                 Judgement {
                     response,
-                    dofs: solution.system.dofs.count,
-                    by: Judged::Modal(solution),
+                    dofs: modes.dofs(),
+                    by: Judged::Modal(modes),
                 }
             }
         };
@@ -427,14 +433,59 @@ impl PreparedResponse {
         })
     }
 
+    /// The harmonic balance at the judge's governing frequencies, each
+    /// started from the judge's state there; the envelope picture is the
+    /// judge's at the worst of them.
+    fn harmonic(
+        &self,
+        span: &Span,
+        judged: Judgement,
+        assumptions: &mut Vec<String>,
+    ) -> Result<ModelResponse, OperationError> {
+        let compute = |e: ResponseError| OperationError::from_compute(e, "wind.speed_m_s");
+        let solutions = harmonic::at_governing_frequencies(
+            span,
+            &self.settings,
+            &self.mesh,
+            &judged.response,
+            self.case.governing_frequencies,
+            &self.numbers,
+        )
+        .map_err(compute)?;
+        assumptions.push(format!(
+            "harmonic balance: the self-consistent distributed model ({} convention) at the judge's {} governing frequencies ({}), judge's worst ratio {:.4}",
+            self.settings.convention.name(),
+            solutions.len(),
+            solutions
+                .iter()
+                .map(|s| format!("{:.2} Hz", s.frequency_hz))
+                .collect::<Vec<_>>()
+                .join(", "),
+            judged.response.worst_ratio()
+        ));
+        for s in solutions.iter().filter(|s| !s.converged) {
+            assumptions.push(format!(
+                "harmonic balance at {:.2} Hz did not settle to 1e-10 in its iteration budget (net damping left {:.1e}, residual {:.1e}): the amplitude is approximate",
+                s.frequency_hz, s.net_damping, s.residual
+            ));
+        }
+        let dofs = solutions
+            .first()
+            .map_or(judged.dofs, |s| s.system.dofs.count);
+        Ok(ModelResponse {
+            response: SpanResponse::new(solutions.into_iter().map(|s| s.result).collect()),
+            dofs,
+            shape: judged.by,
+        })
+    }
+
     /// The envelope at the worst counted clamp's frequency, from the model
     /// that answered.
     fn envelope(&self, damped: &ModelResponse) -> Result<Option<Envelope>, OperationError> {
         let compute = |e: ResponseError| OperationError::from_compute(e, "wind.speed_m_s");
         match &damped.shape {
-            Judged::Modal(solution) => {
-                worst_envelope(solution, &damped.response).map_err(|e| compute(e.into()))
-            }
+            Judged::Modal(modes) => worst_envelope(&self.case.span, modes, &damped.response)
+                .map_err(|e| compute(e.into())),
             Judged::TravellingWave(model) => match &damped.response.worst {
                 Some(w) => model
                     .envelope(&self.settings, w.frequency_hz)

@@ -31,8 +31,10 @@
 //! eigenvector with a real eigenvalue: wind input equals all dissipation.
 
 use super::balance::{Balance, BalanceStatus, Powers};
-use super::resonance::damper_bending_pp;
-use super::response::{ClampEvaluator, DamperAmplitudes, ResonanceReport, ResonanceResult};
+use super::response::{
+    damper_bending_pp, governing_frequencies, ClampEvaluator, DamperAmplitudes, ResonanceReport,
+    ResonanceResult, SpanResponse,
+};
 use super::settings::{AeolianSettings, WaveConvention};
 use super::{require_positive, ResponseError};
 use crate::fem::assembly::System;
@@ -46,6 +48,7 @@ use crate::linalg::skyline::{LdlFactor, SkylineMatrix};
 use crate::model::standards::BENDING_POINT_M;
 use crate::model::{End, Span, Support};
 use num_complex::Complex64;
+use rayon::prelude::*;
 use std::f64::consts::PI;
 
 /// Most shape iterations before the answer is returned unconverged.
@@ -947,4 +950,32 @@ fn report(
         powers: answer.powers,
     };
     report.finish(answer.omega / (2.0 * PI), y_max, &balance)
+}
+
+/// The harmonic balance at a judged response's `count` governing
+/// frequencies (docs/physics.md §7c), each started from the judge's state
+/// there, in parallel. Ordered as the judge ranks them (worst first).
+pub fn at_governing_frequencies(
+    span: &Span,
+    settings: &AeolianSettings,
+    mesh: &MeshSpec,
+    judged: &SpanResponse,
+    count: usize,
+    damper_numbers: &[usize],
+) -> Result<Vec<HarmonicSolution>, ResponseError> {
+    governing_frequencies(judged, count)
+        .into_par_iter()
+        .map(|(frequency_hz, y_max_zp_m)| {
+            harmonic_balance(
+                span,
+                settings,
+                mesh,
+                HarmonicStart {
+                    frequency_hz,
+                    y_max_zp_m,
+                },
+                damper_numbers,
+            )
+        })
+        .collect()
 }

@@ -13,7 +13,6 @@ pub mod fatigue;
 pub mod harmonic;
 pub mod life;
 pub mod modal;
-pub mod resonance;
 pub mod response;
 pub mod self_damping;
 pub mod settings;

@@ -9,8 +9,10 @@ use super::balance::{Balance, BalanceStatus, Powers};
 use super::settings::AeolianSettings;
 use super::strain::{ps_factor_pa_per_m, BendingStrain};
 use super::AeolianError;
+use crate::fem::assembly::System;
 use crate::model::standards::BENDING_POINT_M;
 use crate::model::End;
+use num_complex::Complex64;
 use serde::{Serialize, Serializer};
 use std::fmt;
 
@@ -297,4 +299,48 @@ impl<'a> ResonanceReport<'a> {
             damper_local: None,
         }
     }
+}
+
+/// Bending amplitude (peak-to-peak) at 89 mm each side of a damper clamp at x_d,
+/// relative to the clamp's rigid motion: 2|w(x_d ± a) − w(x_d) ∓ aθ(x_d)|.
+pub(crate) fn damper_bending_pp(system: &System, q: &[Complex64], x_d: f64) -> [f64; 2] {
+    let a = BENDING_POINT_M;
+    let (w0, t0) = system.deflection(q, x_d);
+    let minus = system.deflection(q, x_d - a).0 - w0 + t0 * a;
+    let plus = system.deflection(q, x_d + a).0 - w0 - t0 * a;
+    [2.0 * minus.norm(), 2.0 * plus.norm()]
+}
+
+/// The `count` frequencies that govern a response: the local maxima over
+/// frequency of the worst counted ratio, largest first, with the largest
+/// loop amplitude there (where the harmonic balance starts).
+pub fn governing_frequencies(response: &SpanResponse, count: usize) -> Vec<(f64, f64)> {
+    let worst: Vec<f64> = response
+        .resonances
+        .iter()
+        .map(|r| {
+            r.clamps
+                .iter()
+                .filter(|c| c.counted)
+                .map(|c| c.ratio)
+                .fold(0.0, f64::max)
+        })
+        .collect();
+    let n = worst.len();
+    let mut peaks: Vec<usize> = (0..n)
+        .filter(|&i| {
+            worst[i] > 0.0
+                && (i == 0 || worst[i] >= worst[i - 1])
+                && (i + 1 == n || worst[i] >= worst[i + 1])
+        })
+        .collect();
+    peaks.sort_by(|&a, &b| worst[b].total_cmp(&worst[a]));
+    peaks
+        .into_iter()
+        .take(count)
+        .map(|i| {
+            let r = &response.resonances[i];
+            (r.frequency_hz, r.y_max_zp_m)
+        })
+        .collect()
 }

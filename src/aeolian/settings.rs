@@ -9,12 +9,6 @@ use super::strain::Limit;
 use super::wind::PowerCurve;
 use super::AluminiumLayers;
 
-/// Structural loss factor given to the conductor only so the forced response
-/// at a resonance stays finite (docs/physics.md §7); its dissipation is not
-/// counted (self-damping is, from its own law). Small enough that the shape is
-/// the mode's to ~1e-4 even with neighbouring modes 1 % away.
-pub(crate) const CONDUCTOR_SHAPE_LOSS_FACTOR: f64 = 1e-6;
-
 /// Resolved aeolian settings of one scenario.
 #[derive(Debug, Clone, PartialEq)]
 pub struct AeolianSettings {

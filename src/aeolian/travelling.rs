@@ -8,7 +8,7 @@
 //! per end per frequency: it answers every request and judges the optimiser.
 
 use super::balance::{Balance, Powers};
-use super::resonance::full_response_with_system;
+use super::modal::{modal_response, DampedModes};
 use super::response::{
     ClampEvaluator, DamperAmplitudes, Envelope, ResonanceReport, ResonanceResult, SpanResponse,
 };
@@ -17,7 +17,6 @@ use super::wave_balance::{envelope_along_span, solve_wave_balance, PerMetre, Wav
 use super::ResponseError;
 use crate::fem::end_model::{wave_energy_flux_w, EndModel, EndResponse};
 use crate::fem::mesh::MeshSpec;
-use crate::fem::modes::ModalSolution;
 use crate::fem::FemError;
 use crate::model::{End, Span, Support};
 
@@ -235,7 +234,7 @@ pub enum Judged {
     TravellingWave(TravellingWaveModel),
     /// The span is too short for two end models (or carries no tension):
     /// the whole span on its modes.
-    Modal(ModalSolution),
+    Modal(DampedModes),
 }
 
 /// A response as the judge gives it: the travelling-wave model on `grid_hz`,
@@ -266,44 +265,10 @@ pub fn judge(
             });
         }
     }
-    let (response, solution) = full_response_with_system(span, settings, mesh, damper_numbers)?;
+    let (response, modes) = modal_response(span, settings, mesh, damper_numbers)?;
     Ok(Judgement {
         response,
-        dofs: solution.system.dofs.count,
-        by: Judged::Modal(solution),
+        dofs: modes.dofs(),
+        by: Judged::Modal(modes),
     })
-}
-
-/// The `count` frequencies that govern a response: the local maxima over
-/// frequency of the worst counted ratio, largest first, with the largest
-/// loop amplitude there (where the harmonic balance starts).
-pub fn governing_frequencies(response: &SpanResponse, count: usize) -> Vec<(f64, f64)> {
-    let worst: Vec<f64> = response
-        .resonances
-        .iter()
-        .map(|r| {
-            r.clamps
-                .iter()
-                .filter(|c| c.counted)
-                .map(|c| c.ratio)
-                .fold(0.0, f64::max)
-        })
-        .collect();
-    let n = worst.len();
-    let mut peaks: Vec<usize> = (0..n)
-        .filter(|&i| {
-            worst[i] > 0.0
-                && (i == 0 || worst[i] >= worst[i - 1])
-                && (i + 1 == n || worst[i] >= worst[i + 1])
-        })
-        .collect();
-    peaks.sort_by(|&a, &b| worst[b].total_cmp(&worst[a]));
-    peaks
-        .into_iter()
-        .take(count)
-        .map(|i| {
-            let r = &response.resonances[i];
-            (r.frequency_hz, r.y_max_zp_m)
-        })
-        .collect()
 }

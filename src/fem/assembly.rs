@@ -194,15 +194,6 @@ impl System {
         (w, t)
     }
 
-    /// Conductor w at every node (constrained DOFs read as zero).
-    pub(crate) fn nodal_w<T: Scalar>(&self, q: &[T]) -> Vec<T> {
-        self.dofs
-            .node
-            .iter()
-            .map(|d| d[0].map_or(T::zero(), |i| q[i]))
-            .collect()
-    }
-
     /// A damper's local DOF values (constrained read as zero).
     pub fn damper_local<T: Scalar>(&self, q: &[T], damper: usize) -> Vec<T> {
         self.dofs.damper[damper]

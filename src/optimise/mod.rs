@@ -291,7 +291,7 @@ fn score(
 ) -> Result<(f64, Option<f64>), EvalError> {
     let fast = objective.judge_worst(slots, REPORT_BAND_POINTS)?;
     let full = if verify {
-        Some(objective.full_worst(slots)?)
+        Some(objective.modal_worst(slots)?)
     } else {
         None
     };

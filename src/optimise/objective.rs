@@ -5,7 +5,7 @@
 
 use super::control::{CancelToken, Progress};
 use super::space::{place_slots, Slot};
-use crate::aeolian::resonance::full_response;
+use crate::aeolian::modal::modal_response;
 use crate::aeolian::settings::AeolianSettings;
 use crate::aeolian::travelling::{band_grid, judge};
 use crate::aeolian::ResponseError;
@@ -158,8 +158,9 @@ impl<'a> Objective<'a> {
         Ok(worst)
     }
 
-    /// Worst ratio of a design on the full-span resonance model, over the scenarios.
-    pub(crate) fn full_worst(&self, slots: &[Slot]) -> Result<f64, EvalError> {
+    /// Worst ratio of a design on the modal model (damped modes of the whole
+    /// span, docs/physics.md §7b), over the scenarios.
+    pub(crate) fn modal_worst(&self, slots: &[Slot]) -> Result<f64, EvalError> {
         if self.cancel.is_cancelled() {
             return Err(EvalError::Cancelled);
         }
@@ -168,7 +169,7 @@ impl<'a> Objective<'a> {
         for sc in &self.scenarios {
             let mut span = placed.clone();
             span.tension_n = sc.tension_n;
-            let r = full_response(&span, &sc.settings, &self.mesh, &[])?;
+            let (r, _) = modal_response(&span, &sc.settings, &self.mesh, &[])?;
             worst = worst.max(r.worst_ratio());
         }
         Ok(worst)

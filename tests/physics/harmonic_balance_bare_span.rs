@@ -9,7 +9,7 @@
 use super::harmonic_balance_support::*;
 use crate::common::*;
 use stockbridge::aeolian::harmonic::{harmonic_balance, HarmonicStart};
-use stockbridge::aeolian::resonance::full_response;
+use stockbridge::aeolian::modal::modal_response;
 use stockbridge::aeolian::settings::WaveConvention;
 use stockbridge::fem::mesh::MeshSpec;
 
@@ -17,7 +17,7 @@ fn check(length_m: f64, frequencies_hz: &[f64]) {
     let span = acsr_240_40_span(length_m, 0.2);
     let mut settings = acsr_240_40_settings();
     let spec = MeshSpec::for_frequency(settings.band_hz()[1]);
-    let full = full_response(&span, &settings, &spec, &[]).unwrap();
+    let (full, _) = modal_response(&span, &settings, &spec, &[]).unwrap();
     let spacing = (span.tension_n / span.conductor.mass_kg_m).sqrt() / (2.0 * length_m);
     for &f in frequencies_hz {
         let full_at = full

@@ -22,14 +22,12 @@ mod damper_impedance;
 mod thesis_damper_mass_terms;
 
 // Energy balance: full span, fast path end models, light-damper estimate.
-mod classical_energy_balance;
 mod fast_path_vs_full_span;
 mod harmonic_balance_bare_span;
 mod harmonic_balance_newmark;
 mod harmonic_balance_support;
 mod harmonic_balance_uniform_standing_wave;
 mod harmonic_balance_vanishing_damper;
-mod light_damper_first_order;
 mod modal_classical_energy_balance;
 mod modal_light_damper_first_order;
 mod modal_thesis_damper_372m;
