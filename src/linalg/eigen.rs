@@ -2,8 +2,38 @@
 //! natural frequencies of the conductor in a band (λ = ω²). Sturm counts (the
 //! inertia of K − σM) isolate every eigenvalue of an interval, shifted inverse /
 //! Rayleigh-quotient iteration refines each one inside its isolating interval,
-//! and block inverse iteration handles clusters; massless DOFs (singular M)
-//! only add infinite eigenvalues, which no finite interval counts.
+//! and block inverse iteration with Rayleigh–Ritz resolves clusters;
+//! massless DOFs (singular M) only add infinite eigenvalues, which no finite
+//! interval counts.
+//!
+//! A pair (ρ, x) is accepted on its backward error
+//! η = ‖Kx − ρMx‖ / ‖(|K| + |ρ||M|)|x|‖, the residual against the rounding
+//! level of computing it, from the true K x (never an estimate that assumes
+//! exact solves): η must be a small multiple of ε, and ρ must lie in the
+//! pair's Sturm interval, so that the counts prove which eigenvalue it is. η
+//! is unchanged by K → αK, M → βM; the absolute 1e-10 floor on a relative
+//! residual used before (issue 9) was not tied to the arithmetic, and the
+//! error it raised reported the estimate, not the true residual.
+//!
+//! The unpivoted LDLᵀ of K − σM can grow pivots when σ is within ~1e-10
+//! (relative) of an eigenvalue: on issue 9's mirror-symmetric span the
+//! solves at such shifts carry errors that leave Rayleigh-quotient iteration
+//! at a true residual of ~1e-9 (η ~ 2e4 ε) while its estimate, which assumes
+//! exact solves, reads 1e-20, and the Sturm counts there place the eigenvalue
+//! 1e-12 (relative) off. So a single whose iterate settles without reaching
+//! the accepted η (or that runs out of passes) is solved again at a shift a
+//! − δ/8 with no other eigenvalue within δ of [a, b) (δ from 1e-6 |λ| down,
+//! checked by Sturm counts at a − δ and b + δ, where the factorisation is
+//! sound), where η is back at ε in two or three steps; the counts at
+//! those separated shifts are the interval it must lie in.
+//!
+//! Eigenvalues closer than `NEAR_REL_GAP` (relative) are resolved together, as
+//! one cluster, in the same way: no single vector can be told apart from its
+//! neighbour's there, so block inverse iteration and Rayleigh–Ritz give an
+//! M-orthonormal basis, each Ritz pair accepted by the same test. Singles that
+//! turn out this close to each other are solved again as a cluster. A pair
+//! that still fails is an error carrying its true backward error (the
+//! tolerance is the fixed 256 ε), never a result.
 //!
 //! Factorisation and solve sweeps over a narrow profile are bound by the
 //! latency of their recurrences, so the refinement advances four modes at
@@ -14,6 +44,8 @@ use super::splitmix::SplitMix64;
 use super::Lanes;
 use nalgebra::{DMatrix, SymmetricEigen};
 use rayon::prelude::*;
+use std::collections::BTreeMap;
+use std::ops::Range;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Mutex, OnceLock};
 
@@ -27,23 +59,31 @@ pub struct EigenPair {
 
 /// Modes refined together in one factorisation / solve sweep.
 const LANES: usize = 4;
-/// Intervals narrower than this (relative) with several eigenvalues are clusters.
-const CLUSTER_REL_WIDTH: f64 = 1e-10;
+/// Eigenvalues closer than this (relative) are resolved as one cluster: an
+/// interval this narrow with several eigenvalues is not split, and singles
+/// found this close together are solved again as a cluster.
+const NEAR_REL_GAP: f64 = 1e-8;
 /// Convergence: relative change of the eigenvalue between two iterates...
 const EIG_REL_TOL: f64 = 1e-12;
 /// ...unless the rounding level of xᵀKx (this many ulps of |x|ᵀ(|K| + |λ||M|)|x|)
-/// is larger.
+/// is larger; that level is also the slack of the Sturm-interval test.
 const EIG_NOISE_ULPS: f64 = 8.0;
-/// Convergence: ‖Kx − λMx‖ / ‖Kx‖...
-const RES_REL_TOL: f64 = 1e-10;
-/// ...unless the rounding level of Kx (in ulps of ‖(|K| + |λ||M|)|x|‖) is larger.
-const RES_NOISE_ULPS: f64 = 256.0;
+/// Acceptance: the backward error η = ‖Kx − λMx‖ / ‖(|K| + |λ||M|)|x|‖ is at
+/// most this many ulps.
+const BACKWARD_ULPS: f64 = 256.0;
+/// A cluster is iterated at a − δ/8 for the largest δ = SEPARATION_REL·|λ|/8ᵏ
+/// (k < SEPARATION_TRIES) with no other eigenvalue within δ of it.
+const SEPARATION_REL: f64 = 1e-6;
+const SEPARATION_TRIES: usize = 4;
 /// The residual and rounding estimates are computed once the eigenvalue
 /// changes by less than this, or after this many passes.
 const PREFILTER_REL: f64 = 1e-8;
 const PREFILTER_PASSES: usize = 8;
 /// Factorisations allowed for one eigenpair.
 const MAX_PASSES: usize = 100;
+/// A single whose estimate has settled but whose true backward error fails
+/// this many checks has stalled: more passes at its shift cannot help.
+const STALL_CHECKS: usize = 4;
 const MAX_BLOCK_ITERATIONS: usize = 50;
 const MAX_DEPTH: u32 = 300;
 /// Relative nudge of a shift that hits an exact zero pivot, and its retries.
@@ -152,10 +192,6 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
-fn norm(a: &[f64]) -> f64 {
-    dot(a, a).sqrt()
-}
-
 /// Deterministic pseudo-random start vector in [-1, 1)ⁿ (splitmix64).
 fn start_vector(n: usize, seed: u64) -> Vec<f64> {
     let mut rng = SplitMix64(seed.wrapping_mul(0xD1B5_4A32_D192_ED03) ^ 0x5DEE_CE66_D1CE_4E5B);
@@ -202,6 +238,20 @@ struct LaneJob {
     shift: f64,
     rho_prev: f64,
     passes: usize,
+    /// Checks on the true backward error failed since the estimate settled.
+    failed_checks: usize,
+}
+
+impl LaneJob {
+    fn stall(&self, rho: f64, eta: f64) -> Stall {
+        Stall {
+            index: self.index,
+            a: self.a,
+            b: self.b,
+            rho,
+            eta,
+        }
+    }
 }
 
 /// Takes the shifts of the lanes with a job (the others copy the first one's),
@@ -295,6 +345,7 @@ impl Iterates {
                 shift: middle(node.a, node.b),
                 rho_prev: f64::NAN,
                 passes: 0,
+                failed_checks: 0,
             });
         }
     }
@@ -324,34 +375,112 @@ impl Iterates {
     }
 }
 
-/// A lane's estimated relative residual, its denominator, and the tolerances.
+/// A lane's estimated residual ‖Kx − ρMx‖ (exact solves assumed), the
+/// estimated rounding level ‖w ∘ x‖ of Kx − ρMx, and the tolerances.
 struct Estimate {
     residual: f64,
-    den: f64,
+    noise: f64,
     tol: Tolerances,
 }
 
-/// Ritz vectors x of a block step with K x and M x, and the Ritz values.
+impl Estimate {
+    /// Worth confirming on the true residual: ρ settled, and the estimate at
+    /// the accepted level.
+    fn settled(&self, change: f64) -> bool {
+        change <= self.tol.change && self.residual <= BACKWARD_ULPS * f64::EPSILON * self.noise
+    }
+}
+
+/// M-orthonormal Ritz vectors of a block step and their values, ascending.
 struct Ritz {
     xs: Vec<Vec<f64>>,
-    kxs: Vec<Vec<f64>>,
-    mxs: Vec<Vec<f64>>,
     thetas: Vec<f64>,
 }
 
-/// Convergence thresholds that respect the rounding level of the data: with
-/// w = |K|·1 + |λ| |M|·1 (row sums), |x|ᵀ(|K| + |λ||M|)|x| ≤ Σ wᵢ xᵢ² and
-/// ‖(|K| + |λ||M|)|x|‖ ≈ ‖w ∘ x‖.
+/// Thresholds on ρ at the rounding level of the data, for x M-normalised:
+/// with w = |K|·1 + |ρ| |M|·1 (row sums), |x|ᵀ(|K| + |ρ||M|)|x| ≤ Σ wᵢ xᵢ² =
+/// `quad`. `change` bounds ρ's change between iterates, `slack` how far
+/// outside its Sturm interval rounding may put it.
 struct Tolerances {
     change: f64,
-    residual: f64,
+    slack: f64,
 }
 
-fn tolerances(rho: f64, quad: f64, noise: f64, den: f64) -> Tolerances {
+fn tolerances(rho: f64, quad: f64) -> Tolerances {
+    let slack = EIG_NOISE_ULPS * f64::EPSILON * quad;
     Tolerances {
-        change: (EIG_REL_TOL * rho.abs()).max(EIG_NOISE_ULPS * f64::EPSILON * quad),
-        residual: RES_REL_TOL.max(RES_NOISE_ULPS * f64::EPSILON * noise / den),
+        change: (EIG_REL_TOL * rho.abs()).max(slack),
+        slack,
     }
+}
+
+/// The acceptance level of the backward error.
+fn small_backward_error(eta: f64) -> bool {
+    eta <= BACKWARD_ULPS * f64::EPSILON
+}
+
+/// ρ in the Sturm interval [a, b], up to rounding.
+fn inside(rho: f64, a: f64, b: f64, slack: f64) -> bool {
+    a - slack <= rho && rho <= b + slack
+}
+
+/// A single that did not converge in its passes: its index, isolating
+/// interval, last Rayleigh quotient and true backward error.
+struct Stall {
+    index: usize,
+    a: f64,
+    b: f64,
+    rho: f64,
+    eta: f64,
+}
+
+/// What a pass leaves a lane with.
+enum Step {
+    Pending,
+    Done(usize, EigenPair),
+    Stalled(Stall),
+}
+
+/// An accepted pair by its index, with the solve it came from (a single's
+/// index, a cluster's first): pairs of one solve are orthogonal by
+/// construction, those of two near ones are not.
+struct Solved {
+    group: usize,
+    pair: EigenPair,
+}
+
+type Found = BTreeMap<usize, Solved>;
+
+/// Intervals to solve again as clusters: (a − w, b + w), w = NEAR_REL_GAP·|λ|,
+/// around each stall and around each two consecutive eigenvalues of different
+/// solves closer than NEAR_REL_GAP; overlapping ones merged.
+fn near_neighbourhoods(found: &Found, stalls: &[Stall]) -> Vec<(f64, f64)> {
+    let widen = |a: f64, b: f64| {
+        let w = NEAR_REL_GAP * a.abs().max(b.abs());
+        (a - w, b + w)
+    };
+    let mut out: Vec<(f64, f64)> = stalls.iter().map(|s| widen(s.a, s.b)).collect();
+    for ((&i, p), (&j, q)) in found.iter().zip(found.iter().skip(1)) {
+        let (lp, lq) = (p.pair.lambda, q.pair.lambda);
+        let near = lq - lp <= NEAR_REL_GAP * lp.abs().max(lq.abs());
+        if j == i + 1 && p.group != q.group && near {
+            out.push(widen(lp.min(lq), lp.max(lq)));
+        }
+    }
+    merge_overlapping(out)
+}
+
+/// The union of intervals, as disjoint intervals in ascending order.
+fn merge_overlapping(mut intervals: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
+    intervals.sort_by(|p, q| p.0.total_cmp(&q.0));
+    let mut out: Vec<(f64, f64)> = Vec::new();
+    for (a, b) in intervals {
+        match out.last_mut() {
+            Some(last) if a <= last.1 => last.1 = last.1.max(b),
+            _ => out.push((a, b)),
+        }
+    }
+    out
 }
 
 /// K − σ_l M factorised at one shift per lane.
@@ -570,9 +699,31 @@ impl<'a> Solver<'a> {
         })
     }
 
-    /// Isolates, then refines, the eigenpairs of `root`, ascending.
+    /// Isolates, then refines, the eigenpairs of `root`, ascending; near
+    /// pairs and stalled singles are solved again as clusters, and a stall
+    /// that remains is an error with its true backward error.
     fn solve(&self, root: Node) -> Result<Vec<EigenPair>, LinalgError> {
         let (singles, clusters) = self.isolate(root)?;
+        let (mut found, mut stalls) = self.refine(&singles, &clusters)?;
+        let wanted = root.ca..root.cb.min(self.limit);
+        let again = near_neighbourhoods(&found, &stalls);
+        self.solve_again(&mut found, &mut stalls, &again, &wanted)?;
+        if let Some(s) = stalls.first() {
+            return Err(LinalgError::NotConverged {
+                lambda: s.rho,
+                residual: s.eta,
+            });
+        }
+        Ok(found.into_values().map(|s| s.pair).collect())
+    }
+
+    /// Singles in lanes and clusters in blocks, concurrently: the accepted
+    /// pairs by index, and the singles that stalled.
+    fn refine(
+        &self,
+        singles: &[Node],
+        clusters: &[Node],
+    ) -> Result<(Found, Vec<Stall>), LinalgError> {
         let workers = singles
             .len()
             .div_ceil(LANES)
@@ -582,22 +733,62 @@ impl<'a> Solver<'a> {
             || {
                 (0..workers)
                     .into_par_iter()
-                    .map(|_| self.refine_worker(&singles, &next))
+                    .map(|_| self.refine_worker(singles, &next))
                     .collect::<Result<Vec<_>, _>>()
             },
             || {
                 clusters
                     .par_iter()
                     .map(|c| {
-                        self.with_workspace(|ws| self.cluster(ws, c.a, c.ca, c.b, c.cb - c.ca))
+                        self.with_workspace(|ws| self.cluster(ws, c))
+                            .map(|p| (c.ca, p))
                     })
                     .collect::<Result<Vec<_>, _>>()
             },
         );
-        let mut pairs: Vec<EigenPair> = from_singles?.into_iter().flatten().collect();
-        pairs.extend(from_clusters?.into_iter().flatten());
-        pairs.sort_by(|p, q| p.lambda.total_cmp(&q.lambda));
-        Ok(pairs)
+        let mut found = Found::new();
+        let mut stalls = Vec::new();
+        for (done, stalled) in from_singles? {
+            for (index, pair) in done {
+                found.insert(index, Solved { group: index, pair });
+            }
+            stalls.extend(stalled);
+        }
+        for (first, pairs) in from_clusters? {
+            insert_cluster(&mut found, first, pairs, &(first..usize::MAX));
+        }
+        Ok((found, stalls))
+    }
+
+    /// Solves each interval of `again` as one cluster (its Sturm counts give
+    /// the indices) in place of what was found there, and drops the stalls it
+    /// covers; only indices in `wanted` are kept.
+    fn solve_again(
+        &self,
+        found: &mut Found,
+        stalls: &mut Vec<Stall>,
+        again: &[(f64, f64)],
+        wanted: &Range<usize>,
+    ) -> Result<(), LinalgError> {
+        for &(a, b) in again {
+            let counted = self.count_lanes(&[a, b])?;
+            let ((a, ca), (b, cb)) = (counted[0], counted[1]);
+            if cb <= ca {
+                continue;
+            }
+            let node = Node {
+                a,
+                ca,
+                b,
+                cb,
+                depth: 0,
+            };
+            let pairs = self.with_workspace(|ws| self.cluster(ws, &node))?;
+            found.retain(|i, _| !(ca..cb).contains(i));
+            stalls.retain(|s| !(ca..cb).contains(&s.index));
+            insert_cluster(found, ca, pairs, wanted);
+        }
+        Ok(())
     }
 
     /// Splits `root` on Sturm counts, a level at a time with the counts of a
@@ -618,7 +809,7 @@ impl<'a> Solver<'a> {
                     continue;
                 }
                 let (a, b) = (node.a, node.b);
-                let too_narrow = b - a <= CLUSTER_REL_WIDTH * a.abs().max(b.abs())
+                let too_narrow = b - a <= NEAR_REL_GAP * a.abs().max(b.abs())
                     || b - a <= self.width_floor
                     || node.depth >= MAX_DEPTH;
                 match split_point(a, b) {
@@ -660,19 +851,15 @@ impl<'a> Solver<'a> {
     /// Rayleigh quotient while it stays inside the lane's isolating interval,
     /// which the Sturm count of each factorisation narrows, else the middle of
     /// that interval — and does one inverse-iteration solve. A lane whose mode
-    /// has converged takes the next job.
-    fn refine_worker(
-        &self,
-        jobs: &[Node],
-        next: &AtomicUsize,
-    ) -> Result<Vec<EigenPair>, LinalgError> {
+    /// has converged, or stalled, takes the next job.
+    fn refine_worker(&self, jobs: &[Node], next: &AtomicUsize) -> Result<SinglesOut, LinalgError> {
         // Every mode starts from b = M x₀ for one random x₀ (M weights it
         // towards the low modes); the lanes' own shifts tell the modes apart.
         let start = &self.m.mul_vec(&start_vector(self.n, 0x5EED));
         self.with_lanes(|ws| {
             let mut it = Iterates::new(self.n);
             let mut lanes: [Option<LaneJob>; LANES] = std::array::from_fn(|_| None);
-            let mut out = Vec::new();
+            let (mut done, mut stalls) = (Vec::new(), Vec::new());
             loop {
                 it.take_jobs(&mut lanes, jobs, next, start);
                 let Some((mut shifts, active)) = lane_shifts(&lanes) else {
@@ -685,30 +872,30 @@ impl<'a> Solver<'a> {
                     let Some(job) = lane else {
                         continue;
                     };
-                    if let Some(pair) = self.advance(job, l, &mut it)? {
-                        out.push(pair);
-                        *lane = None;
+                    match self.advance(job, l, &mut it) {
+                        Step::Pending => continue,
+                        Step::Done(index, pair) => done.push((index, pair)),
+                        Step::Stalled(stall) => stalls.push(stall),
                     }
+                    *lane = None;
                 }
                 it.next_right_hand_sides();
             }
-            Ok(out)
+            Ok((done, stalls))
         })
     }
 
     /// One pass of the mode in lane `l` after its solve: the Rayleigh quotient,
-    /// the convergence test, and the next shift; the eigenpair once converged.
-    fn advance(
-        &self,
-        job: &mut LaneJob,
-        l: usize,
-        it: &mut Iterates,
-    ) -> Result<Option<EigenPair>, LinalgError> {
+    /// the convergence test, and the next shift.
+    fn advance(&self, job: &mut LaneJob, l: usize, it: &mut Iterates) -> Step {
         job.passes += 1;
         let ymy = it.ymy[l];
         if !(ymy > 0.0 && ymy.is_finite()) {
-            self.restart(job, l, it)?;
-            return Ok(None);
+            if job.passes >= MAX_PASSES {
+                return Step::Stalled(job.stall(job.shift, f64::NAN));
+            }
+            self.restart(job, l, it);
+            return Step::Pending;
         }
         // ρ(y) = σ + yᵀb / yᵀMy since (K − σM) y = b.
         let delta = it.ymb[l] * it.scale_b[l] / ymy;
@@ -717,8 +904,8 @@ impl<'a> Solver<'a> {
         let change = (rho - job.rho_prev).abs();
         job.rho_prev = rho;
         if change <= PREFILTER_REL * rho.abs() || job.passes >= PREFILTER_PASSES {
-            if let Some(pair) = self.converged(job, l, it, delta, rho, change)? {
-                return Ok(Some(pair));
+            if let Some(step) = self.converged(job, l, it, delta, rho, change) {
+                return step;
             }
         }
         // Rayleigh quotient inside the isolating interval, else bisect.
@@ -727,17 +914,11 @@ impl<'a> Solver<'a> {
         } else {
             middle(job.a, job.b)
         };
-        Ok(None)
+        Step::Pending
     }
 
     /// A degenerate iterate in lane `l`: restarts it from another random vector.
-    fn restart(&self, job: &mut LaneJob, l: usize, it: &mut Iterates) -> Result<(), LinalgError> {
-        if job.passes >= MAX_PASSES {
-            return Err(LinalgError::NotConverged {
-                lambda: job.shift,
-                residual: f64::NAN,
-            });
-        }
+    fn restart(&self, job: &mut LaneJob, l: usize, it: &mut Iterates) {
         let seed = (job.index as u64) ^ ((job.passes as u64) << 40);
         self.m.mul_vec_into(&start_vector(self.n, seed), &mut it.x);
         for (r, &v) in it.my.iter_mut().zip(&it.x) {
@@ -746,50 +927,50 @@ impl<'a> Solver<'a> {
         it.scale[l] = 1.0;
         job.shift = middle(job.a, job.b);
         job.rho_prev = f64::NAN;
-        Ok(())
     }
 
-    /// Convergence of lane `l` at ρ (its eigenvalue changed by `change`): the
-    /// estimated residual, then the true one, within the tolerances; an error
-    /// once the lane's passes are spent.
+    /// Convergence of lane `l` at ρ (its eigenvalue changed by `change`): once
+    /// the estimate has settled, the true backward error must be small and ρ
+    /// inside the lane's Sturm interval. A stall once the passes are spent or
+    /// the settled iterate keeps failing.
     fn converged(
         &self,
-        job: &LaneJob,
+        job: &mut LaneJob,
         l: usize,
         it: &mut Iterates,
         delta: f64,
         rho: f64,
         change: f64,
-    ) -> Result<Option<EigenPair>, LinalgError> {
+    ) -> Option<Step> {
         let estimate = self.estimated_residual(it, l, delta, rho);
-        let tol = &estimate.tol;
+        let settled = estimate.settled(change);
+        let last = job.passes >= MAX_PASSES;
+        if !(settled || last) {
+            return None;
+        }
         // Confirm with the true residual (the estimate assumes exact solves).
-        if change <= tol.change
-            && estimate.residual <= tol.residual
-            && self.true_residual(it, l, rho, estimate.den) <= tol.residual
-        {
+        let eta = self.true_backward_error(it, l, rho);
+        if settled && small_backward_error(eta) && inside(rho, job.a, job.b, estimate.tol.slack) {
             let mut vector = it.x.clone();
             fix_sign(&mut vector);
-            return Ok(Some(EigenPair {
-                lambda: rho,
-                vector,
-            }));
+            return Some(Step::Done(
+                job.index,
+                EigenPair {
+                    lambda: rho,
+                    vector,
+                },
+            ));
         }
-        if job.passes >= MAX_PASSES {
-            return Err(LinalgError::NotConverged {
-                lambda: rho,
-                residual: estimate.residual,
-            });
-        }
-        Ok(None)
+        job.failed_checks += usize::from(settled);
+        (last || job.failed_checks >= STALL_CHECKS).then(|| Step::Stalled(job.stall(rho, eta)))
     }
 
-    /// ‖Kx − ρMx‖ / (|ρ| ‖Mx‖) for lane `l`'s x = y/‖y‖_M, from
-    /// Kx − ρMx = (b − δ My)/‖y‖_M (exact solves), with the tolerances.
+    /// ‖Kx − ρMx‖ for lane `l`'s x = y/‖y‖_M, from Kx − ρMx = (b − δ My)/‖y‖_M
+    /// (exact solves), its rounding level ‖w ∘ x‖ and the tolerances.
     fn estimated_residual(&self, it: &Iterates, l: usize, delta: f64, rho: f64) -> Estimate {
         let (row_k, row_m) = self.row_sums();
         let (sb, sy) = (it.scale_b[l], it.scale[l]);
-        let (mut res2, mut mx2, mut quad, mut noise2) = (0.0, 0.0, 0.0, 0.0);
+        let (mut res2, mut quad, mut noise2) = (0.0, 0.0, 0.0);
         for (((yi, mi), bi), (&wk, &wm)) in
             it.y.iter()
                 .zip(&it.my)
@@ -798,83 +979,103 @@ impl<'a> Solver<'a> {
         {
             let xv = yi[l] * sy;
             let r = (bi[l] * sb - delta * mi[l]) * sy;
-            let mx = mi[l] * sy;
             let wx = (wk + rho.abs() * wm) * xv;
             res2 += r * r;
-            mx2 += mx * mx;
             quad += wx * xv;
             noise2 += wx * wx;
         }
-        let den = (rho.abs() * mx2.sqrt()).max(f64::MIN_POSITIVE);
         Estimate {
-            residual: res2.sqrt() / den,
-            den,
-            tol: tolerances(rho, quad, noise2.sqrt(), den),
+            residual: res2.sqrt(),
+            noise: noise2.sqrt(),
+            tol: tolerances(rho, quad),
         }
     }
 
-    /// ‖Kx − ρMx‖ / max(‖Kx‖, den) for lane `l`'s x = y/‖y‖_M, left in `it.x`.
-    fn true_residual(&self, it: &mut Iterates, l: usize, rho: f64, den: f64) -> f64 {
+    /// The backward error of lane `l`'s x = y/‖y‖_M at ρ, x left in `it.x`.
+    fn true_backward_error(&self, it: &mut Iterates, l: usize, rho: f64) -> f64 {
         let sy = it.scale[l];
         for (xi, yi) in it.x.iter_mut().zip(&it.y) {
             *xi = yi[l] * sy;
         }
         self.k.mul_vec_into(&it.x, &mut it.kx);
-        let (mut r2, mut k2) = (0.0, 0.0);
-        for (&kv, mi) in it.kx.iter().zip(&it.my) {
-            let r = kv - rho * mi[l] * sy;
-            r2 += r * r;
-            k2 += kv * kv;
-        }
-        r2.sqrt() / k2.sqrt().max(den)
+        let mx: Vec<f64> = it.my.iter().map(|v| v[l] * sy).collect();
+        self.backward_error(&it.x, &it.kx, &mx, rho)
     }
 
-    /// The `c` eigenvalues from number `index` on, all in the narrow [a, b):
-    /// block inverse iteration at the middle, M-orthonormalisation, then
-    /// Rayleigh–Ritz in the block.
-    fn cluster(
-        &self,
-        ws: &mut LdlFactor<f64>,
-        a: f64,
-        index: usize,
-        b: f64,
-        c: usize,
-    ) -> Result<Vec<EigenPair>, LinalgError> {
-        self.factor_at(ws, middle(a, b))?;
+    /// η = ‖Kx − ρMx‖ / ‖(|K| + |ρ||M|)|x|‖ for x with K x and M x given:
+    /// the residual in units of the rounding level of computing it.
+    fn backward_error(&self, x: &[f64], kx: &[f64], mx: &[f64], rho: f64) -> f64 {
+        let (mut akx, mut amx) = (vec![0.0; self.n], vec![0.0; self.n]);
+        self.k.abs_mul_vec_into(x, &mut akx);
+        self.m.abs_mul_vec_into(x, &mut amx);
+        let (mut r2, mut w2) = (0.0, 0.0);
+        for i in 0..self.n {
+            let r = kx[i] - rho * mx[i];
+            let w = akx[i] + rho.abs() * amx[i];
+            r2 += r * r;
+            w2 += w * w;
+        }
+        if r2 == 0.0 {
+            0.0
+        } else {
+            (r2 / w2).sqrt()
+        }
+    }
+
+    /// The eigenvalues of `node`, all in its narrow [a, b) (one, for a stalled
+    /// single's neighbourhood): block inverse
+    /// iteration at a shift separated from every eigenvalue, M-orthonormal-
+    /// isation and Rayleigh–Ritz, until every Ritz pair is accepted; else an
+    /// error with the smallest worst backward error reached.
+    fn cluster(&self, ws: &mut LdlFactor<f64>, node: &Node) -> Result<Vec<EigenPair>, LinalgError> {
+        let (index, c) = (node.ca, node.cb - node.ca);
+        let sigma = self.separated_shift(node)?;
+        self.factor_at(ws, sigma)?;
         let mut xs: Vec<Vec<f64>> = (0..c)
             .map(|i| start_vector(self.n, (index + i) as u64))
             .collect();
         let mut theta_prev = vec![f64::NAN; c];
-        let mut worst = f64::NAN;
+        let mut best = f64::INFINITY;
         for iteration in 0..MAX_BLOCK_ITERATIONS {
             let ritz = self.ritz_step(ws, &xs, (index + iteration * c) as u64);
             let mut done = true;
-            worst = 0.0;
-            for (i, &theta) in ritz.thetas.iter().enumerate() {
-                let (res, tol) = self.ritz_residual(&ritz, i);
-                worst = worst.max(res);
-                if !((theta - theta_prev[i]).abs() <= tol.change && res <= tol.residual) {
-                    done = false;
-                }
+            let mut worst = 0.0f64;
+            for (i, &prev) in theta_prev.iter().enumerate() {
+                let (accepted, eta) = self.ritz_check(&ritz, i, prev, node);
+                done &= accepted;
+                worst = worst.max(eta);
             }
+            best = best.min(worst);
             if done {
-                return Ok(ritz
-                    .xs
-                    .into_iter()
-                    .zip(ritz.thetas)
-                    .map(|(mut vector, lambda)| {
-                        fix_sign(&mut vector);
-                        EigenPair { lambda, vector }
-                    })
-                    .collect());
+                return Ok(signed_pairs(ritz));
             }
-            xs = ritz.xs;
-            theta_prev = ritz.thetas;
+            (xs, theta_prev) = (ritz.xs, ritz.thetas);
         }
         Err(LinalgError::NotConverged {
-            lambda: 0.5 * (a + b),
-            residual: worst,
+            lambda: middle(node.a, node.b),
+            residual: best,
         })
+    }
+
+    /// The shift for the cluster `node` = [a, b): a − δ/8 for the largest δ
+    /// tried with no other eigenvalue in [a − δ, a) or [b, b + δ), so that the
+    /// cluster is at least 7 times nearer than any other eigenvalue (block
+    /// inverse iteration converges fast) and the factorisation stays far from
+    /// singular; the middle of [a, b) if no δ well above b − a qualifies.
+    fn separated_shift(&self, node: &Node) -> Result<f64, LinalgError> {
+        let (a, b) = (node.a, node.b);
+        let mut delta = SEPARATION_REL * a.abs().max(b.abs());
+        for _ in 0..SEPARATION_TRIES {
+            if delta.is_nan() || delta <= 4.0 * (b - a) {
+                break;
+            }
+            let counted = self.count_lanes(&[a - delta, b + delta])?;
+            if counted[0].1 == node.ca && counted[1].1 == node.cb {
+                return Ok(a - delta / 8.0);
+            }
+            delta /= 8.0;
+        }
+        Ok(middle(a, b))
     }
 
     /// One block step from `xs`: y = (K − σM)⁻¹ M x with `ws` factorised at σ,
@@ -890,7 +1091,7 @@ impl<'a> Solver<'a> {
                 y
             })
             .collect();
-        let mys = m_orthonormalise(m, &mut ys, seed);
+        m_orthonormalise(m, &mut ys, seed);
         let kys: Vec<Vec<f64>> = ys.iter().map(|y| k.mul_vec(y)).collect();
         let h = DMatrix::from_fn(c, c, |i, j| {
             0.5 * (dot(&ys[i], &kys[j]) + dot(&ys[j], &kys[i]))
@@ -898,39 +1099,60 @@ impl<'a> Solver<'a> {
         let eig = SymmetricEigen::new(h);
         let mut order: Vec<usize> = (0..c).collect();
         order.sort_by(|&p, &q| eig.eigenvalues[p].total_cmp(&eig.eigenvalues[q]));
-        let rotate = |vs: &[Vec<f64>]| -> Vec<Vec<f64>> {
-            order
-                .iter()
-                .map(|&col| combine_vectors(vs, eig.eigenvectors.column(col).iter()))
-                .collect()
-        };
         Ritz {
-            xs: rotate(&ys),
-            kxs: rotate(&kys),
-            mxs: rotate(&mys),
+            xs: order
+                .iter()
+                .map(|&col| combine_vectors(&ys, eig.eigenvectors.column(col).iter()))
+                .collect(),
             thetas: order.iter().map(|&col| eig.eigenvalues[col]).collect(),
         }
     }
 
-    /// Relative residual of Ritz pair `i` and its tolerances.
-    fn ritz_residual(&self, ritz: &Ritz, i: usize) -> (f64, Tolerances) {
+    /// Ritz pair `i`: whether it is accepted — θ settled since `prev`, its
+    /// backward error (from K x and M x computed afresh) small, θ inside the
+    /// cluster's Sturm interval — and that backward error.
+    fn ritz_check(&self, ritz: &Ritz, i: usize, prev: f64, node: &Node) -> (bool, f64) {
+        let (x, theta) = (&ritz.xs[i], ritz.thetas[i]);
+        let (kx, mx) = (self.k.mul_vec(x), self.m.mul_vec(x));
+        let eta = self.backward_error(x, &kx, &mx, theta);
+        let tol = tolerances(theta, self.quad(x, theta));
+        let accepted = (theta - prev).abs() <= tol.change
+            && small_backward_error(eta)
+            && inside(theta, node.a, node.b, tol.slack);
+        (accepted, eta)
+    }
+
+    /// Σ wᵢ xᵢ² with w = |K|·1 + |ρ| |M|·1, a bound on |x|ᵀ(|K| + |ρ||M|)|x|.
+    fn quad(&self, x: &[f64], rho: f64) -> f64 {
         let (row_k, row_m) = self.row_sums();
-        let (x, kx, mx, theta) = (&ritz.xs[i], &ritz.kxs[i], &ritz.mxs[i], ritz.thetas[i]);
-        let w = |j: usize| row_k[j] + theta.abs() * row_m[j];
-        let quad: f64 = (0..self.n).map(|j| w(j) * x[j] * x[j]).sum();
-        let noise = (0..self.n)
-            .map(|j| (w(j) * x[j]).powi(2))
-            .sum::<f64>()
-            .sqrt();
-        let den = norm(kx).max(theta.abs() * norm(mx)).max(f64::MIN_POSITIVE);
-        let res = kx
-            .iter()
-            .zip(mx)
-            .map(|(p, q)| (p - theta * q).powi(2))
-            .sum::<f64>()
-            .sqrt()
-            / den;
-        (res, tolerances(theta, quad, noise, den))
+        x.iter()
+            .zip(row_k.iter().zip(row_m))
+            .map(|(&xi, (&wk, &wm))| (wk + rho.abs() * wm) * xi * xi)
+            .sum()
+    }
+}
+
+/// Pairs accepted by the lanes of one worker, and its stalls.
+type SinglesOut = (Vec<(usize, EigenPair)>, Vec<Stall>);
+
+/// The Ritz pairs as eigenpairs, each with its sign fixed.
+fn signed_pairs(ritz: Ritz) -> Vec<EigenPair> {
+    ritz.xs
+        .into_iter()
+        .zip(ritz.thetas)
+        .map(|(mut vector, lambda)| {
+            fix_sign(&mut vector);
+            EigenPair { lambda, vector }
+        })
+        .collect()
+}
+
+/// Enters a cluster's pairs, numbered from `first`, those in `wanted` only.
+fn insert_cluster(found: &mut Found, first: usize, pairs: Vec<EigenPair>, wanted: &Range<usize>) {
+    for (index, pair) in (first..).zip(pairs) {
+        if wanted.contains(&index) {
+            found.insert(index, Solved { group: first, pair });
+        }
     }
 }
 
@@ -990,6 +1212,10 @@ mod tests {
     use nalgebra::DMatrix;
 
     use crate::linalg::splitmix::SplitMix64 as Rng;
+
+    fn norm(a: &[f64]) -> f64 {
+        dot(a, a).sqrt()
+    }
 
     const MASS: f64 = 0.987;
     const EI: f64 = 16.0;

@@ -9,6 +9,7 @@ mod common;
 
 // Conductor and span: finite elements against exact solutions and the thesis.
 mod clamped_tensioned_beam_exact;
+mod eigensolver_near_degenerate_pairs;
 mod mesh_convergence;
 mod newmark_time_domain;
 mod thesis_table_4_1;
