@@ -443,17 +443,30 @@ impl PreparedResponse {
         assumptions: &mut Vec<String>,
     ) -> Result<ModelResponse, OperationError> {
         let compute = |e: ResponseError| OperationError::from_compute(e, "wind.speed_m_s");
-        let solutions = harmonic::at_governing_frequencies(
+        let outcomes = harmonic::at_governing_frequencies(
             span,
             &self.settings,
             &self.mesh,
             &judged.response,
             self.case.governing_frequencies,
             &self.numbers,
-        )
-        .map_err(compute)?;
+        );
+        let mut solutions = Vec::new();
+        for (start_hz, outcome) in outcomes {
+            match outcome {
+                Ok(s) => solutions.push(s),
+                Err(e) => assumptions.push(format!(
+                    "harmonic balance from the judge's {start_hz:.2} Hz found no self-consistent state ({e}); that frequency is not reported"
+                )),
+            }
+        }
+        if solutions.is_empty() {
+            return Err(compute(ResponseError::Fem(FemError::Invalid(
+                "the harmonic balance settled at none of the judge's governing frequencies".into(),
+            ))));
+        }
         assumptions.push(format!(
-            "harmonic balance: the self-consistent distributed model ({} convention) at the judge's {} governing frequencies ({}), judge's worst ratio {:.4}",
+            "harmonic balance: the self-consistent distributed model ({} convention) at {} of the judge's governing frequencies ({}), judge's worst ratio {:.4}",
             self.settings.convention.name(),
             solutions.len(),
             solutions

@@ -657,18 +657,43 @@ impl<'a> Solver<'a> {
         c: &SkylineMatrix<f64>,
     ) -> Result<(Vec<Complex64>, Complex64), FemError> {
         let s = &self.system;
-        let sigma = it.lambda;
         let one = Complex64::new(1.0, 0.0);
-        workspace.refactor_combination_unchecked(&[
-            (one, &s.stiffness),
-            (Complex64::new(0.0, 1.0), &s.loss_stiffness),
-            (Complex64::new(0.0, omega), c),
-            (-sigma, &s.mass),
-        ])?;
+        let factor = |workspace: &mut LdlFactor<Complex64>, sigma: Complex64| {
+            workspace.refactor_combination_unchecked(&[
+                (one, &s.stiffness),
+                (Complex64::new(0.0, 1.0), &s.loss_stiffness),
+                (Complex64::new(0.0, omega), c),
+                (-sigma, &s.mass),
+            ])
+        };
+        // Once the quotient has converged, σ can be an eigenvalue to the last
+        // bits and the factorisation breaks down (a zero pivot): a shift 1e-9
+        // away gives the same direction.
+        let mut sigma = it.lambda;
+        if factor(workspace, sigma).is_err() {
+            sigma += it.lambda * 1e-9;
+            factor(workspace, sigma)?;
+        }
         let m_phi = real_mul(&s.mass, &it.shape);
         let x = workspace.solve(&m_phi);
         let mx = real_mul(&s.mass, &x);
         let lambda = sigma + bilinear(&x, &m_phi) / bilinear(&x, &mx);
+        // The unconjugated quotient breaks down when xᵀMx ≈ 0 (a quasi-null
+        // vector of the complex-symmetric form): use the Hermitian one there.
+        let lambda = if lambda.is_finite() {
+            lambda
+        } else {
+            let conj_dot = |a: &[Complex64], b: &[Complex64]| -> Complex64 {
+                a.iter().zip(b).map(|(p, q)| p.conj() * q).sum()
+            };
+            sigma + conj_dot(&x, &m_phi) / conj_dot(&x, &mx)
+        };
+        if !lambda.is_finite() || x.iter().any(|v| !v.is_finite()) {
+            return Err(FemError::Invalid(format!(
+                "harmonic balance: the inverse iteration broke down near {:.3} Hz",
+                sigma.re.max(0.0).sqrt() / (2.0 * PI)
+            )));
+        }
         Ok((normalised(s, x), lambda))
     }
 
@@ -954,7 +979,10 @@ fn report(
 
 /// The harmonic balance at a judged response's `count` governing
 /// frequencies (docs/physics.md §7c), each started from the judge's state
-/// there, in parallel. Ordered as the judge ranks them (worst first).
+/// there, in parallel, ordered as the judge ranks them (worst first). Each
+/// start keeps its own outcome: where the iteration breaks down (e.g. at a
+/// kink of the judge's curve where a damper is matched and no lightly damped
+/// span mode exists), the caller says so instead of losing the others.
 pub fn at_governing_frequencies(
     span: &Span,
     settings: &AeolianSettings,
@@ -962,19 +990,17 @@ pub fn at_governing_frequencies(
     judged: &SpanResponse,
     count: usize,
     damper_numbers: &[usize],
-) -> Result<Vec<HarmonicSolution>, ResponseError> {
+) -> Vec<(f64, Result<HarmonicSolution, ResponseError>)> {
     governing_frequencies(judged, count)
         .into_par_iter()
         .map(|(frequency_hz, y_max_zp_m)| {
-            harmonic_balance(
-                span,
-                settings,
-                mesh,
-                HarmonicStart {
-                    frequency_hz,
-                    y_max_zp_m,
-                },
-                damper_numbers,
+            let start = HarmonicStart {
+                frequency_hz,
+                y_max_zp_m,
+            };
+            (
+                frequency_hz,
+                harmonic_balance(span, settings, mesh, start, damper_numbers),
             )
         })
         .collect()

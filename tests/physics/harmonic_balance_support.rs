@@ -52,21 +52,6 @@ pub fn catalogue_damper(id: &str) -> Damper {
     }
 }
 
-/// The damper with every mass, inertia and stiffness times `factor` (§9.10):
-/// its own resonances stay where they are, its forces vanish with `factor`.
-pub fn scaled_damper(d: &Damper, factor: f64) -> Damper {
-    let mut out = d.clone();
-    out.clamp_mass_kg *= factor;
-    out.clamp_inertia_kg_m2 *= factor;
-    for arm in &mut out.arms {
-        arm.ei_nm2 *= factor;
-        arm.mass_kg_m *= factor;
-        arm.counterweight_kg *= factor;
-        arm.inertia_kg_m2 *= factor;
-    }
-    out
-}
-
 /// The arm with the heavier counterweight (outer by default, §1).
 pub fn heavier_arm(d: &Damper) -> usize {
     usize::from(d.arms[1].counterweight_kg > d.arms[0].counterweight_kg)

@@ -23,7 +23,6 @@ mod damper_impedance;
 mod thesis_damper_mass_terms;
 
 // Energy balance: full span, fast path end models, light-damper estimate.
-mod fast_path_vs_full_span;
 mod harmonic_balance_bare_span;
 mod harmonic_balance_newmark;
 mod harmonic_balance_support;
@@ -34,6 +33,7 @@ mod modal_light_damper_first_order;
 mod modal_thesis_damper_372m;
 mod modal_vanishing_damper;
 mod semi_infinite_end_model;
+mod three_models_agree;
 mod travelling_wave_judge;
 mod vanishing_damper;
 

@@ -104,3 +104,13 @@ fn check(model: &str) {
 fn vanishing_damper_gives_the_bare_span_travelling_wave() {
     check("travelling_wave");
 }
+
+#[test]
+fn vanishing_damper_gives_the_bare_span_modal() {
+    check("modal");
+}
+
+#[test]
+fn vanishing_damper_gives_the_bare_span_harmonic_balance() {
+    check("harmonic_balance");
+}
