@@ -676,16 +676,11 @@ pub fn optimisation_svg(out: &OptimiseOutput) -> String {
         .map(|c| {
             (
                 format!("optimised, {} + {} dampers", c.per_end[0], c.per_end[1]),
-                c.verified_worst_ratio.unwrap_or(c.worst_ratio),
+                c.worst_ratio,
             )
         })
         .collect();
-    items.extend(r.baselines.iter().map(|b| {
-        (
-            b.name.clone(),
-            b.verified_worst_ratio.unwrap_or(b.worst_ratio),
-        )
-    }));
+    items.extend(r.baselines.iter().map(|b| (b.name.clone(), b.worst_ratio)));
     crate::plot::ratio_bars_svg(
         &items,
         1.0 - r.margin,

@@ -44,7 +44,8 @@ pub(crate) struct SearchInput {
     /// Particles and iterations of the global search (defaults 24 and 25).
     pub particles: Option<usize>,
     pub iterations: Option<usize>,
-    /// Re-verify reported designs on the full-span model (default true).
+    /// Cross-check reported designs on the modal model and the harmonic
+    /// balance (default true).
     pub verify: Option<bool>,
 }
 

@@ -2,8 +2,11 @@
 //! (positions, masses or models, orientation) with the lowest worst strain
 //! ratio over the band, every scenario and every counted clamp; then the
 //! recommendation — the fewest dampers meeting 1 − margin — beside the rules
-//! of thumb scored on the same model. Search on the fast path; every reported
-//! design is re-verified on the full-span model (docs/physics.md §10).
+//! of thumb scored on the same model. Search on the judge (the travelling-wave
+//! model, docs/physics.md §7a); every reported design also carries its ratio
+//! on the modal model (7b) and on the harmonic balance at the judge's
+//! governing frequencies (7c), and is judged on the worse of 7a and 7c when
+//! 7c is more than 5 % above (docs/physics.md §10).
 
 pub mod baselines;
 pub mod control;
@@ -26,7 +29,8 @@ use spec::{Candidates, SearchSpec};
 /// Trust-region SLP iterations from each starting design.
 const SLP_ITERATIONS: usize = 12;
 
-/// Runners-up of the swarm kept per count for the full-model check.
+/// Runners-up of the swarm kept per count, in case the harmonic balance
+/// flags the leader.
 const ALTERNATES: usize = 2;
 
 /// The damper of an entry: a catalogue id, or the whole damper (a mass split).
@@ -47,14 +51,40 @@ pub struct DamperEntry {
     pub outer_arm: String,
 }
 
+/// Above this ratio of 7c to 7a a design is flagged and judged on 7c
+/// (docs/physics.md §7c, issue 9).
+const HARMONIC_FLAG_RATIO: f64 = 1.05;
+
+/// A design's worst ratio in each response model (docs/physics.md §7).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ModelRatios {
+    /// The judge, at the report's frequency resolution.
+    pub travelling_wave: f64,
+    /// Damped modes of the whole span (with `search.verify`).
+    pub modal: Option<f64>,
+    /// The harmonic balance at the judge's governing frequencies (with `search.verify`).
+    pub harmonic_balance: Option<f64>,
+    /// 7c is more than 5 % above 7a: the design is judged on 7c.
+    pub harmonic_above_judge: bool,
+}
+
+impl ModelRatios {
+    /// The ratio the design is judged on: 7a, or 7c where it flags 7a.
+    pub fn judged(&self) -> f64 {
+        match self.harmonic_balance {
+            Some(h) if self.harmonic_above_judge => h.max(self.travelling_wave),
+            _ => self.travelling_wave,
+        }
+    }
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CountResult {
     pub per_end: [usize; 2],
     pub dampers: Vec<DamperEntry>,
-    /// Worst ratio on the fast path (the search model).
+    /// The judged worst ratio (`ratios.judged()`).
     pub worst_ratio: f64,
-    /// Worst ratio on the full-span resonance model.
-    pub verified_worst_ratio: Option<f64>,
+    pub ratios: ModelRatios,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -62,16 +92,18 @@ pub struct BaselineResult {
     pub name: String,
     pub per_end: [usize; 2],
     pub dampers: Vec<DamperEntry>,
+    /// The judged worst ratio (`ratios.judged()`).
     pub worst_ratio: f64,
-    pub verified_worst_ratio: Option<f64>,
+    pub ratios: ModelRatios,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Recommended {
     pub per_end: [usize; 2],
     pub dampers: Vec<DamperEntry>,
-    /// The verified (full-model) worst ratio when verification ran, else the fast one.
+    /// The judged worst ratio: 7a, or 7c where it flags 7a.
     pub worst_ratio: f64,
+    pub ratios: ModelRatios,
     /// Whether it meets 1 − margin; false means no count searched did, and
     /// this is the best found.
     pub meets_margin: bool,
@@ -152,8 +184,8 @@ pub fn optimise(
     let mut notes = Vec::new();
     let found = search_every_count(&objective, &spec, &rules, &mut notes)?;
 
-    // Report: each count's design and the rules of thumb, fast path at report
-    // resolution and, if asked, the full-span model.
+    // Report: each count's design and the rules of thumb, on the judge at
+    // report resolution and, if asked, the cross-checks.
     objective.begin_stage(0.8, 0.2, 1);
     let target = 1.0 - spec.margin;
     let by_count = found
@@ -163,13 +195,13 @@ pub fn optimise(
     let baseline_results = rules
         .iter()
         .map(|rule| {
-            let (fast, full) = score(&objective, spec.verify, &rule.slots)?;
+            let ratios = score(&objective, spec.verify, &rule.slots)?;
             Ok(BaselineResult {
                 name: rule.name.clone(),
                 per_end: per_end(&rule.slots),
                 dampers: entries(&rule.slots),
-                worst_ratio: fast,
-                verified_worst_ratio: full,
+                worst_ratio: ratios.judged(),
+                ratios,
             })
         })
         .collect::<Result<Vec<_>, EvalError>>()?;
@@ -277,31 +309,34 @@ fn search_count(
     designs.sort_by(|a, b| a.1.worst.total_cmp(&b.1.worst));
     let mut slots: Vec<Vec<Slot>> = designs.iter().map(|(x, _)| space.decode(x)).collect();
     // Distinct runners-up of the swarm, kept unrefined in case the
-    // full model disagrees with the fast path on the leader.
+    // harmonic balance flags the leader.
     slots.extend(swarm.iter().skip(1).map(|(x, _)| space.decode(x)));
     Ok(slots)
 }
 
-/// A design's worst ratio on the fast path at report resolution and, when
-/// verifying, on the full-span model.
-fn score(
-    objective: &Objective,
-    verify: bool,
-    slots: &[Slot],
-) -> Result<(f64, Option<f64>), EvalError> {
-    let fast = objective.judge_worst(slots, REPORT_BAND_POINTS)?;
-    let full = if verify {
-        Some(objective.modal_worst(slots)?)
+/// A design's ratios: the judge at report resolution and, when verifying,
+/// the modal model and the harmonic balance.
+fn score(objective: &Objective, verify: bool, slots: &[Slot]) -> Result<ModelRatios, EvalError> {
+    let travelling_wave = objective.judge_worst(slots, REPORT_BAND_POINTS)?;
+    let (modal, harmonic_balance) = if verify {
+        let (m, h) = objective.cross_checks(slots, REPORT_BAND_POINTS)?;
+        (Some(m), Some(h))
     } else {
-        None
+        (None, None)
     };
-    Ok((fast, full))
+    Ok(ModelRatios {
+        travelling_wave,
+        modal,
+        harmonic_balance,
+        harmonic_above_judge: harmonic_balance
+            .is_some_and(|h| h > HARMONIC_FLAG_RATIO * travelling_wave),
+    })
 }
 
-/// The reported design of one count. When the fast path says the leader
-/// meets the target but the full model finds it clearly worse (a resonance
-/// the uniform-loop model misses), the other candidates are verified too and
-/// the best verified one kept: this count could be the recommendation.
+/// The reported design of one count. When the judge says the leader meets
+/// the target but the harmonic balance flags it, the other candidates are
+/// scored too and the best judged one kept: this count could be the
+/// recommendation.
 fn report_count(
     objective: &Objective,
     spec: &SearchSpec,
@@ -309,30 +344,28 @@ fn report_count(
     candidates: &[Vec<Slot>],
     target: f64,
 ) -> Result<CountResult, EvalError> {
-    let (mut fast, mut full) = score(objective, spec.verify, &candidates[0])?;
+    let mut ratios = score(objective, spec.verify, &candidates[0])?;
     let mut pick = 0;
-    if let Some(v) = full {
-        if fast <= target && v > target && v > 1.05 * fast {
-            for (k, c) in candidates.iter().enumerate().skip(1) {
-                let (f2, v2) = score(objective, spec.verify, c)?;
-                if v2.is_some_and(|v2| v2 < full.unwrap_or(f64::MAX)) {
-                    (fast, full, pick) = (f2, v2, k);
-                }
+    if ratios.harmonic_above_judge && ratios.travelling_wave <= target && ratios.judged() > target {
+        for (k, c) in candidates.iter().enumerate().skip(1) {
+            let other = score(objective, spec.verify, c)?;
+            if other.judged() < ratios.judged() {
+                (ratios, pick) = (other, k);
             }
         }
     }
     Ok(CountResult {
         per_end: space.per_end,
         dampers: entries(&candidates[pick]),
-        worst_ratio: fast,
-        verified_worst_ratio: full,
+        worst_ratio: ratios.judged(),
+        ratios,
     })
 }
 
-/// The fewest dampers meeting the target on the verified ratio, else the
+/// The fewest dampers meeting the target on the judged ratio, else the
 /// best found (flagged as not meeting the margin).
 fn recommend(by_count: &[CountResult], target: f64) -> Option<Recommended> {
-    let judged = |c: &CountResult| c.verified_worst_ratio.unwrap_or(c.worst_ratio);
+    let judged = |c: &CountResult| c.worst_ratio;
     let meeting = by_count.iter().find(|c| judged(c) <= target);
     match meeting {
         Some(c) => Some((c, true)),
@@ -345,6 +378,7 @@ fn recommend(by_count: &[CountResult], target: f64) -> Option<Recommended> {
         per_end: c.per_end,
         dampers: c.dampers.clone(),
         worst_ratio: judged(c),
+        ratios: c.ratios,
         meets_margin: meets,
     })
 }

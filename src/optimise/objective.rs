@@ -5,11 +5,14 @@
 
 use super::control::{CancelToken, Progress};
 use super::space::{place_slots, Slot};
+use crate::aeolian::harmonic;
 use crate::aeolian::modal::modal_response;
+use crate::aeolian::response::SpanResponse;
 use crate::aeolian::settings::AeolianSettings;
 use crate::aeolian::travelling::{band_grid, judge};
 use crate::aeolian::ResponseError;
 use crate::fem::mesh::MeshSpec;
+use crate::model::standards::GOVERNING_FREQUENCIES;
 use crate::model::Span;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -158,20 +161,46 @@ impl<'a> Objective<'a> {
         Ok(worst)
     }
 
-    /// Worst ratio of a design on the modal model (damped modes of the whole
-    /// span, docs/physics.md §7b), over the scenarios.
-    pub(crate) fn modal_worst(&self, slots: &[Slot]) -> Result<f64, EvalError> {
+    /// A design's cross-checks over the scenarios (docs/physics.md §7): the
+    /// worst ratio on the modal model (7b, whole band) and on the harmonic
+    /// balance (7c) at the judge's governing frequencies at `points`
+    /// frequencies, scenarios in parallel. The harmonic balance counts only
+    /// where it found a self-consistent state.
+    pub(crate) fn cross_checks(
+        &self,
+        slots: &[Slot],
+        points: usize,
+    ) -> Result<(f64, f64), EvalError> {
         if self.cancel.is_cancelled() {
             return Err(EvalError::Cancelled);
         }
         let placed = place_slots(&self.span, slots);
-        let mut worst: f64 = 0.0;
-        for sc in &self.scenarios {
-            let mut span = placed.clone();
-            span.tension_n = sc.tension_n;
-            let (r, _) = modal_response(&span, &sc.settings, &self.mesh, &[])?;
-            worst = worst.max(r.worst_ratio());
-        }
-        Ok(worst)
+        let per_scenario: Result<Vec<(f64, f64)>, ResponseError> = self
+            .scenarios
+            .par_iter()
+            .map(|sc| {
+                let mut span = placed.clone();
+                span.tension_n = sc.tension_n;
+                let (modal, _) = modal_response(&span, &sc.settings, &self.mesh, &[])?;
+                let grid = band_grid(&sc.settings, points);
+                let judged = judge(&span, &sc.settings, &self.mesh, &grid, &[])?.response;
+                let harmonic = harmonic::at_governing_frequencies(
+                    &span,
+                    &sc.settings,
+                    &self.mesh,
+                    &judged,
+                    GOVERNING_FREQUENCIES,
+                    &[],
+                )
+                .into_iter()
+                .filter_map(|(_, s)| s.ok())
+                .map(|s| SpanResponse::new(vec![s.result]).worst_ratio())
+                .fold(0.0, f64::max);
+                Ok((modal.worst_ratio(), harmonic))
+            })
+            .collect();
+        Ok(per_scenario?
+            .into_iter()
+            .fold((0.0, 0.0), |(a, b), (m, h)| (a.max(m), b.max(h))))
     }
 }

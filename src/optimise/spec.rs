@@ -62,6 +62,7 @@ pub struct SearchSpec {
     pub seed: u64,
     pub particles: usize,
     pub iterations: usize,
-    /// Re-verify reported designs on the full-span model.
+    /// Cross-check reported designs on the modal model (7b) and the harmonic
+    /// balance (7c).
     pub verify: bool,
 }
