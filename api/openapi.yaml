@@ -460,8 +460,9 @@ components:
           type: object
           additionalProperties: false
           properties:
-            model: {type: string, enum: [full, fast], description: 'full (default): every resonance of the coupled span; fast: end models on a grid.'}
-            points: {type: integer, minimum: 2, maximum: 5000, description: Fast model frequencies across the band (default 120).}
+            model: {type: string, enum: [travelling_wave, modal, harmonic_balance], description: 'travelling_wave (default): the judge, travelling waves between exact end models on a frequency grid; modal: damped modes of the whole span; harmonic_balance: the self-consistent distributed model at the judge''s governing frequencies (docs/physics.md §7).'}
+            points: {type: integer, minimum: 2, maximum: 5000, description: Travelling-wave frequencies across the band (default 120).}
+            governing: {type: integer, minimum: 1, maximum: 20, description: 'harmonic_balance: how many of the judge''s governing frequencies it solves (default 3).'}
         search: {$ref: '#/components/schemas/Search'}
 
     Span:
@@ -517,6 +518,7 @@ components:
           maxItems: 2
         strouhal: {type: number, description: Default 0.185.}
         turbulence_intensity: {type: number, description: Default 0.}
+        travelling_wave_convention: {type: string, enum: [loop_max, energy], description: 'The amplitude the per-metre laws see on a partly travelling wave: loop_max (default) E = a⁺ + a⁻, energy E = √(2(a⁺² + a⁻²)).'}
         power_curve: {type: string, description: '`cigre` (default), `iec-61897` or a tabulated curve id.'}
         distribution:
           description: Wind climate for fatigue life.
@@ -657,7 +659,7 @@ components:
         seed: {type: integer}
         particles: {type: integer, minimum: 4, maximum: 500, description: Particle swarm size (default 24).}
         iterations: {type: integer, minimum: 1, maximum: 1000, description: Particle swarm iterations (default 25).}
-        verify: {type: boolean, description: Re-verify reported designs on the full-span model (default true).}
+        verify: {type: boolean, description: Cross-check reported designs on the modal model and the harmonic balance (default true).}
 
     OptimisationRequest:
       description: A case (its `dampers` are ignored) with a `search`.
@@ -792,7 +794,7 @@ components:
       type: object
       required: [model, resonances, worst, limit, band_hz, dofs, assumptions]
       properties:
-        model: {type: string, enum: [full, fast], description: 'full: every resonance of the coupled span; fast: semi-infinite end models on a frequency grid.'}
+        model: {type: string, enum: [travelling_wave, modal, harmonic_balance], description: 'The model that was asked for; a span too short for the travelling-wave model is answered by the modal one (assumptions say so).'}
         resonances:
           type: array
           items:
@@ -803,6 +805,9 @@ components:
               wind_speed_m_s: {type: number}
               y_max_zp_m: {type: number, description: Largest antinode amplitude, zero to peak.}
               wind_limited: {type: boolean}
+              reflection_abs: {type: array, items: {type: number}, minItems: 2, maxItems: 2, description: 'travelling_wave: |R_A|, |R_B|.'}
+              envelope_end_mid_ratio: {type: number, description: 'travelling_wave: the larger end''s loop amplitude over mid-span''s.'}
+              damper_local: {type: boolean, description: 'modal: more than half of the mode''s kinetic energy is in the dampers.'}
               status: {type: string, enum: [converged, wind_limited, no_sustained_vibration]}
               clamps:
                 type: array
@@ -865,12 +870,22 @@ components:
         damage_per_year: {type: number}
         life_years: {type: [number, 'null'], description: Null for infinite life.}
 
+    ModelRatios:
+      type: object
+      description: A design's worst ratio in each response model (docs/physics.md §7).
+      required: [travelling_wave, modal, harmonic_balance, harmonic_above_judge]
+      properties:
+        travelling_wave: {type: number, description: The judge at the report's 120 frequencies.}
+        modal: {type: [number, 'null'], description: Damped modes of the whole span; null with search.verify false.}
+        harmonic_balance: {type: [number, 'null'], description: At the judge's governing frequencies; null with search.verify false.}
+        harmonic_above_judge: {type: boolean, description: 'The harmonic balance is more than 5 % above the judge: flagged, judged on it.'}
+
     OptimisationResult:
       type: object
       required: [recommended, by_count, baselines, scenarios, margin, distance_m, min_spacing_m, seed, evaluations, limit, assumptions]
       properties:
         recommended:
-          description: The fewest dampers whose verified worst ratio is at most 1 − margin; else the best design found, with meets_margin false.
+          description: The fewest dampers whose judged worst ratio is at most 1 − margin; else the best design found, with meets_margin false.
           oneOf:
             - type: object
               required: [per_end, dampers, worst_ratio, meets_margin]
@@ -879,27 +894,28 @@ components:
                 dampers:
                   type: array
                   items: {$ref: '#/components/schemas/DamperPlacement'}
-                worst_ratio: {type: number, description: Verified on the full-span model when verification ran.}
+                worst_ratio: {type: number, description: 'Judged: the travelling-wave ratio, or the harmonic balance''s where it is more than 5 % above.'}
+                ratios: {$ref: '#/components/schemas/ModelRatios'}
                 meets_margin: {type: boolean}
             - {type: 'null'}
         by_count:
           type: array
           items:
             type: object
-            required: [per_end, dampers, worst_ratio, verified_worst_ratio]
+            required: [per_end, dampers, worst_ratio, ratios]
             properties:
               per_end: {$ref: '#/components/schemas/PerEnd'}
               dampers:
                 type: array
                 items: {$ref: '#/components/schemas/DamperPlacement'}
-              worst_ratio: {type: number, description: On the fast path (the search model).}
-              verified_worst_ratio: {type: [number, 'null'], description: On the full-span resonance model; null with search.verify false.}
+              worst_ratio: {type: number, description: Judged (see recommended.worst_ratio).}
+              ratios: {$ref: '#/components/schemas/ModelRatios'}
         baselines:
           type: array
           description: The rules of thumb scored on the same models.
           items:
             type: object
-            required: [name, per_end, dampers, worst_ratio, verified_worst_ratio]
+            required: [name, per_end, dampers, worst_ratio, ratios]
             properties:
               name: {type: string}
               per_end: {$ref: '#/components/schemas/PerEnd'}
@@ -907,7 +923,7 @@ components:
                 type: array
                 items: {$ref: '#/components/schemas/DamperPlacement'}
               worst_ratio: {type: number}
-              verified_worst_ratio: {type: [number, 'null']}
+              ratios: {$ref: '#/components/schemas/ModelRatios'}
         scenarios:
           type: array
           items: {type: string}

@@ -284,7 +284,7 @@ pub struct ResponseOutput {
 pub struct ResponseOutputs {
     /// Worst strain ratio against wind speed, bare span and with the dampers.
     pub strain_svg: bool,
-    /// Amplitude along the span at the worst resonance of the full model.
+    /// Amplitude along the span at the worst frequency, from the model that answered.
     pub envelope_svg: bool,
 }
 
@@ -355,8 +355,8 @@ pub struct ResponseRun {
 
 impl PreparedResponse {
     /// Compute the response once, and what `wanted` asks for beside it: the
-    /// bare span only for the strain plot, the full model for the envelope
-    /// only when the case chose the fast one.
+    /// bare span only for the strain plot, the envelope from the model that
+    /// answered.
     pub fn compute(self, wanted: ResponseOutputs) -> Result<ResponseRun, OperationError> {
         let mut assumptions = self.assumptions.clone();
         let damped = self.model_response(&self.case.span, &mut assumptions)?;
@@ -556,9 +556,8 @@ impl ResponseRun {
         ))
     }
 
-    /// The amplitude envelope along the span at the worst resonance of the
-    /// full model (whatever the case's model: only the full model has a span
-    /// shape). None unless asked for.
+    /// The amplitude envelope along the span at the worst frequency, from the
+    /// model that answered. None unless asked for.
     pub fn envelope_svg(&self) -> Option<String> {
         Some(match self.envelope.as_ref()? {
             Some(e) => crate::plot::envelope_svg(

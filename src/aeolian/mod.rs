@@ -1,12 +1,13 @@
 //! Aeolian layer: the per-metre laws — wind power input (`wind`), conductor
 //! self-damping (`self_damping`), bending stress and strain near a clamp
 //! (`strain`), fatigue (`fatigue`, `life`) — and the energy balance that
-//! combines them on the structural response (`balance`; the full-span model
-//! `resonance` and the fast path `fast`, both reporting through `response`;
-//! the self-consistent harmonic balance `harmonic`, §7c)
-//! (docs/physics.md §5–8). Pure functions of model types in SI units: the
-//! settings arrive resolved (`settings`), and nothing here reads a file or
-//! knows a JSON path; meshes, modes and end models are `fem`'s.
+//! combines them on the structural response, in three models with one role
+//! each (docs/physics.md §7): the judge `travelling` (waves graded by
+//! `wave_balance` between exact end models), the damped-mode cross-check
+//! `modal`, and the self-consistent reference `harmonic`; all report through
+//! `response` and share `balance`. Pure functions of model types in SI
+//! units: the settings arrive resolved (`settings`), and nothing here reads a
+//! file or knows a JSON path; meshes, modes and end models are `fem`'s.
 
 pub mod balance;
 pub mod fatigue;

@@ -1,9 +1,9 @@
 //! What the response reports at each resonance (docs/interfaces.md "Key
 //! output fields"): bending amplitude, stress, strain and ratio at every
 //! clamp location, damper powers and counterweight amplitudes, the three
-//! powers, and the worst case. Both response models (the full span and the
-//! fast path) build their report here, from the amplitudes they found, so the
-//! two are compared field by field and cannot label or judge differently.
+//! powers, and the worst case. All three response models (docs/physics.md §7)
+//! build their report here, from the amplitudes they found, so they are
+//! compared field by field and cannot label or judge differently.
 
 use super::balance::{Balance, BalanceStatus, Powers};
 use super::settings::AeolianSettings;

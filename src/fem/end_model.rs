@@ -1,4 +1,4 @@
-//! One span end on its own, for the optimiser's fast path (docs/physics.md §7 "Fast path"): the
+//! One span end on its own, for the judge (docs/physics.md §7a step 1): the
 //! suspension clamp at x' = 0, the dampers nearest it and a short stretch of
 //! conductor, closed at x' = X by the exact dynamic stiffness of the
 //! semi-infinite tensioned beam. Driven by a unit wave arriving from mid-span,

@@ -53,7 +53,7 @@ pub struct ResolvedCase {
     /// The mesh asked for; its `top_frequency_hz` is a floor (0: none) that
     /// an operation raises to the top of its band.
     pub mesh: MeshSpec,
-    /// Which response model, and the fast model's frequency count.
+    /// Which response model, and the travelling-wave model's frequency count.
     pub response_model: ResponseModel,
     pub response_points: usize,
     /// Harmonic balance: how many governing frequencies of the judge it solves.

@@ -241,7 +241,7 @@ fn rules_of_thumb(span: &Span, spec: &SearchSpec, base: &ScenarioModel) -> Vec<B
 }
 
 /// Every count 0 (bare) ..= max per end that fits: its design space and its
-/// refined designs, best first on the fast path, then the swarm's runners-up.
+/// refined designs, best first on the judge, then the swarm's runners-up.
 #[allow(clippy::type_complexity)]
 fn search_every_count(
     objective: &Objective,

@@ -23,7 +23,7 @@ fn run(c: &Value) -> Value {
     serde_json::to_value(out).unwrap()
 }
 
-/// Worst ratio of one damper per end at `d` on the fast path with the search's 48 frequencies.
+/// Worst ratio of one damper per end at `d` on the judge with the search's 48 frequencies.
 fn fast_ratio(d: f64) -> f64 {
     let mut c = case(json!(null));
     c.as_object_mut().unwrap().remove("search");
@@ -183,4 +183,23 @@ fn cancellation_stops_within_one_evaluation_batch() {
         "{}",
         seen.load(Ordering::SeqCst)
     );
+}
+
+/// Issue 9: `api/examples/optimisation.json` with two per end at 15 and
+/// 20 % RTS stopped on seeds 2 and 5 with "eigenpair … did not converge" (a
+/// converged pair was rejected in the cross-check's modes). Both seeds now
+/// answer, every reported design carrying all three models' ratios.
+#[test]
+fn seeds_that_stopped_the_eigensolver_now_answer() {
+    let text = include_str!("../../api/examples/optimisation.json");
+    for seed in [2, 5] {
+        let mut c: Value = serde_json::from_str(text).unwrap();
+        c["search"] = json!({"max_per_end": 2, "scenarios": {"tension_rts_percent": [15, 20]}, "seed": seed});
+        let out = run(&c);
+        for design in out["by_count"].as_array().unwrap() {
+            let r = &design["ratios"];
+            assert!(r["travelling_wave"].is_number() && r["modal"].is_number() && r["harmonic_balance"].is_number(), "seed {seed}: {design}");
+        }
+        assert!(out["recommended"]["worst_ratio"].is_number(), "seed {seed}: {out}");
+    }
 }

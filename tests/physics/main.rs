@@ -22,7 +22,8 @@ mod damper_condensation;
 mod damper_impedance;
 mod thesis_damper_mass_terms;
 
-// Energy balance: full span, fast path end models, light-damper estimate.
+// Energy balance: the judge (end models, travelling waves), damped modes,
+// harmonic balance, and their agreement.
 mod harmonic_balance_bare_span;
 mod harmonic_balance_newmark;
 mod harmonic_balance_support;

@@ -1,4 +1,4 @@
-//! The end model of the optimiser's fast path (docs/physics.md §7 "Fast path",
+//! The end model of the judge (docs/physics.md §7a step 1,
 //! §9 item 7): the exact semi-infinite termination against condensed finite
 //! elements, energy conservation and the energy flux identity, transparency of
 //! the cut, end B mirroring, and the clamped-end bending amplitude against the
@@ -345,7 +345,7 @@ fn clamped_end_bending_amplitude_matches_closed_form() {
 
 /// A passive end never reflects more than it receives: |R| ≤ 1 at every
 /// frequency of 5–60 Hz, with the damped thesis damper (its cost per call is
-/// measured by the `response` benchmark's fast path, not here).
+/// measured by the `response` benchmark's travelling-wave model, not here).
 #[test]
 fn reflection_never_exceeds_one_across_the_band() {
     let model = EndModel::new(&damped_span(), End::A, 60.0, 10, 4, None).unwrap();

@@ -10,9 +10,10 @@
 //! (thesis-4r on 100 m at 15 % RTS, 8.45 Hz: |R| = 0.99974, which lowers the
 //! worst ratio by 1.9 %; 0.19 % at 1e-5, 0.019 % at 1e-6). So the test asserts
 //! what continuity means: within 0.5 % of the bare span at s = 1e-5, and a
-//! departure that shrinks with s (from 1e-4 to 1e-5 at least 4 times, where
-//! it was over 0.1 %; measured 8–10 times: first order), i.e. the damper's
-//! own absorption and nothing else.
+//! departure that shrinks with s (from 1e-4 to 1e-5 at least 4 times where it
+//! was over 1 %, i.e. well above the models' own discretisation, ~1e-3 for
+//! 7b and 7c; measured 8–10 times: first order): the damper's own absorption
+//! and nothing else.
 
 use serde_json::{json, Value};
 use stockbridge::catalogue::Catalogue;
@@ -91,7 +92,7 @@ fn check(model: &str) {
                     "{model} {id} {length_m} m {rts} %: {d5:e} at 1e-5"
                 );
                 assert!(
-                    d4.abs() < 1e-3 || d5.abs() <= 0.25 * d4.abs(),
+                    d4.abs() < 1e-2 || d5.abs() <= 0.25 * d4.abs(),
                     "{model} {id} {length_m} m {rts} %: does not shrink with the damper, {d4:e} then {d5:e}"
                 );
             }
