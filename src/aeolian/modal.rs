@@ -56,6 +56,11 @@ const FIXED_SHIFT_ITERATIONS: usize = 2;
 /// A fixed-shift step that shrinks the backward error by less than this
 /// factor is slow: the shift then follows the Rayleigh quotient.
 const SLOW_REDUCTION: f64 = 0.05;
+/// Steps of the cheap fixed-shift path before the guarded one takes over.
+const FAST_ITERATIONS: usize = 6;
+/// The cheap path's residual estimate must be this far under the tolerance
+/// before the iterate is evaluated in full.
+const FAST_ESTIMATE_MARGIN: f64 = 0.5;
 /// Iterations (of both kinds) before a mode is refused.
 const MAX_ITERATIONS: usize = 40;
 /// Two results are one mode when their eigenvalues agree to this (relative)…
@@ -251,6 +256,11 @@ struct Pencil<'a> {
     system: &'a System,
     /// K + iK_η.
     stiffness: SkylineMatrix<Complex64>,
+    /// M and M_c over the complex numbers (one pass per product).
+    mass: SkylineMatrix<Complex64>,
+    conductor_mass: SkylineMatrix<Complex64>,
+    /// |K| + |K_η| entrywise, the rounding scale of (K + iK_η)x.
+    stiffness_abs: SkylineMatrix<f64>,
 }
 
 /// An iterate with its products and Rayleigh quotient.
@@ -259,6 +269,8 @@ struct Iterate {
     mx: Vec<Complex64>,
     theta: Complex64,
     error: f64,
+    /// The error's scale ‖|K+iK_η||x|‖ + |θ|‖|M||x|‖.
+    scale: f64,
 }
 
 impl<'a> Pencil<'a> {
@@ -267,11 +279,27 @@ impl<'a> Pencil<'a> {
             (Complex64::new(1.0, 0.0), &system.stiffness),
             (Complex64::new(0.0, 1.0), &system.loss_stiffness),
         ])?;
-        Ok(Pencil { system, stiffness })
+        let one = Complex64::new(1.0, 0.0);
+        let mass = combine(&[(one, &system.mass)])?;
+        let conductor_mass = combine(&[(one, &system.conductor_mass)])?;
+        let (k, k_eta) = (&system.stiffness, &system.loss_stiffness);
+        let mut stiffness_abs = SkylineMatrix::from_profile(k.first_rows().to_vec())?;
+        for (j, &first) in k.first_rows().iter().enumerate() {
+            for (t, (a, b)) in k.column(j).iter().zip(k_eta.column(j)).enumerate() {
+                stiffness_abs.add(first + t, j, a.abs() + b.abs());
+            }
+        }
+        Ok(Pencil {
+            system,
+            stiffness,
+            mass,
+            conductor_mass,
+            stiffness_abs,
+        })
     }
 
     fn mass_times(&self, x: &[Complex64]) -> Vec<Complex64> {
-        real_times(&self.system.mass, x)
+        self.mass.mul_vec(x)
     }
 
     /// The start's iterate: the undamped mode, whose Rayleigh quotient is the
@@ -288,16 +316,23 @@ impl<'a> Pencil<'a> {
         if norm > 0.0 {
             x.iter_mut().for_each(|v| *v /= norm);
         }
-        let kx = self.stiffness.mul_vec(&x);
         let mx = self.mass_times(&x);
+        self.evaluate(x, mx)
+    }
+
+    /// The iterate of a normalised x whose Mx is known.
+    fn evaluate(&self, x: Vec<Complex64>, mx: Vec<Complex64>) -> Iterate {
+        let kx = self.stiffness.mul_vec(&x);
         let theta = bilinear(&x, &kx) / bilinear(&x, &mx);
         let residual: Vec<Complex64> = kx.iter().zip(&mx).map(|(k, m)| k - theta * m).collect();
         let [k_abs, m_abs] = self.magnitudes(&x);
-        let error = hermitian_norm(&residual) / (k_abs + theta.norm() * m_abs);
+        let scale = k_abs + theta.norm() * m_abs;
+        let error = hermitian_norm(&residual) / scale;
         Iterate {
             x,
             mx,
             theta,
+            scale,
             error: if error.is_finite() {
                 error
             } else {
@@ -309,17 +344,13 @@ impl<'a> Pencil<'a> {
     /// ‖(|K| + |K_η|)|x|‖ and ‖|M||x|‖: the scale of the rounding errors in
     /// (K + iK_η)x and Mx, entry by entry.
     fn magnitudes(&self, x: &[Complex64]) -> [f64; 2] {
-        let s = self.system;
-        let ax: Vec<f64> = x.iter().map(|v| v.norm()).collect();
+        let ax: Vec<f64> = x.iter().map(|v| v.norm_sqr().sqrt()).collect();
         let mut k = vec![0.0; ax.len()];
-        let mut k_eta = vec![0.0; ax.len()];
         let mut m = vec![0.0; ax.len()];
-        s.stiffness.abs_mul_vec_into(&ax, &mut k);
-        s.loss_stiffness.abs_mul_vec_into(&ax, &mut k_eta);
-        s.mass.abs_mul_vec_into(&ax, &mut m);
+        self.stiffness_abs.abs_mul_vec_into(&ax, &mut k);
+        self.system.mass.abs_mul_vec_into(&ax, &mut m);
         let norm = |v: &[f64]| v.iter().map(|a| a * a).sum::<f64>().sqrt();
-        let k_sum: Vec<f64> = k.iter().zip(&k_eta).map(|(a, b)| a + b).collect();
-        [norm(&k_sum), norm(&m)]
+        [norm(&k), norm(&m)]
     }
 
     /// (K + iK_η − σM)⁻¹b by the factor, with one step of iterative
@@ -367,13 +398,21 @@ impl<'a> Pencil<'a> {
     }
 
     /// Complex shift-invert from an undamped mode, the modes of `deflated`
-    /// projected out after every solve; the shift stays at the start's
-    /// Rayleigh quotient until convergence is slow, then follows it.
+    /// projected out after every solve. Without deflation the cheap path
+    /// ([`Pencil::fixed_shift`]) runs first; what it leaves unconverged (or a
+    /// deflated rerun) continues on the guarded path: refined solves, the
+    /// shift at the start's Rayleigh quotient until convergence is slow, then
+    /// following it.
     fn refine(&self, start: &Mode, deflated: &[Deflated]) -> Result<DampedMode, FemError> {
         let mut x: Vec<Complex64> = start.vector.iter().map(|&v| v.into()).collect();
         project_out(&mut x, deflated);
         let mut it = self.iterate(x);
         let mut factor = None;
+        if deflated.is_empty() && it.error > BACKWARD_ERROR_TOL {
+            let (next, solver) = self.fixed_shift(it)?;
+            it = next;
+            factor = solver;
+        }
         let mut following = false;
         for step in 0..MAX_ITERATIONS {
             if it.error <= BACKWARD_ERROR_TOL {
@@ -399,6 +438,59 @@ impl<'a> Pencil<'a> {
         } else {
             Err(not_converged(&mode))
         }
+    }
+
+    /// Plain inverse iteration at σ = the start's Rayleigh quotient, one
+    /// factorisation, each step one solve and one product with M: with
+    /// y = A⁻¹w, A = K + iK_η − σM, w = Mx, the identity (K + iK_η)y = σMy + w
+    /// gives the Rayleigh quotient σ + yᵀw / yᵀMy and the residual
+    /// w + (σ − θ)My without a product with the stiffness. The residual so
+    /// estimated (against the start's error scale) only says when to look:
+    /// the returned iterate is always evaluated in full ([`Pencil::iterate`]),
+    /// and it comes with the factor when the estimate had stopped improving
+    /// (the guarded path then carries on from there).
+    #[allow(clippy::type_complexity)]
+    fn fixed_shift(
+        &self,
+        start: Iterate,
+    ) -> Result<(Iterate, Option<(LdlFactor<Complex64>, Complex64)>), FemError> {
+        let sigma = start.theta;
+        let solver = self.factor_at(sigma)?;
+        let scale = start.scale;
+        let n = start.x.len();
+        let mut w = start.mx;
+        let mut my = vec![Complex64::new(0.0, 0.0); n];
+        let mut last = start.error;
+        let mut y = Vec::new();
+        for _ in 0..FAST_ITERATIONS {
+            y.clone_from(&w);
+            solver.solve_in_place(&mut y);
+            let norm = hermitian_norm(&y);
+            if !(norm.is_finite() && norm > 0.0) {
+                break;
+            }
+            let inv = 1.0 / norm;
+            y.iter_mut().for_each(|v| *v *= inv);
+            w.iter_mut().for_each(|v| *v *= inv);
+            self.mass.mul_vec_into(&y, &mut my);
+            let theta = sigma + bilinear(&y, &w) / bilinear(&y, &my);
+            let d = sigma - theta;
+            let r2: f64 = w.iter().zip(&my).map(|(a, b)| (a + d * b).norm_sqr()).sum();
+            let estimate = r2.sqrt() / scale;
+            std::mem::swap(&mut w, &mut my);
+            if estimate <= FAST_ESTIMATE_MARGIN * BACKWARD_ERROR_TOL {
+                let it = self.iterate(std::mem::take(&mut y));
+                if it.error <= BACKWARD_ERROR_TOL {
+                    return Ok((it, None));
+                }
+                return Ok((it, Some((solver, sigma))));
+            }
+            if !(estimate < SLOW_REDUCTION * last) {
+                break;
+            }
+            last = estimate;
+        }
+        Ok((self.iterate(y), Some((solver, sigma))))
     }
 
     /// Block inverse iteration at σ on [the found mode, the start], split by
@@ -474,7 +566,7 @@ impl<'a> Pencil<'a> {
         let scale = bilinear(&it.x, &it.mx).sqrt();
         let vector: Vec<Complex64> = it.x.iter().map(|v| v / scale).collect();
         let total = hermitian(&it.x, &it.mx).re;
-        let conductor = hermitian(&it.x, &real_times(&self.system.conductor_mass, &it.x)).re;
+        let conductor = hermitian(&it.x, &self.conductor_mass.mul_vec(&it.x)).re;
         DampedMode {
             undamped_index,
             lambda,
@@ -513,17 +605,6 @@ fn project_out(x: &mut [Complex64], deflated: &[Deflated]) {
             *xi -= c * p;
         }
     }
-}
-
-/// A real skyline matrix times a complex vector.
-fn real_times(a: &SkylineMatrix<f64>, x: &[Complex64]) -> Vec<Complex64> {
-    let re: Vec<f64> = x.iter().map(|v| v.re).collect();
-    let im: Vec<f64> = x.iter().map(|v| v.im).collect();
-    let (ar, ai) = (a.mul_vec(&re), a.mul_vec(&im));
-    ar.into_iter()
-        .zip(ai)
-        .map(|(r, i)| Complex64::new(r, i))
-        .collect()
 }
 
 /// xᵀy, unconjugated.
