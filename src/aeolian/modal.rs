@@ -485,7 +485,9 @@ impl<'a> Pencil<'a> {
                 }
                 return Ok((it, Some((solver, sigma))));
             }
-            if !(estimate < SLOW_REDUCTION * last) {
+            // Slow, or not a number: the guarded path takes over.
+            let improving = estimate < SLOW_REDUCTION * last;
+            if !improving {
                 break;
             }
             last = estimate;

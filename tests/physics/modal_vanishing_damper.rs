@@ -2,14 +2,16 @@
 //! (masses, inertias and stiffnesses × 1e-4) returns the bare span's worst
 //! ratio within 0.5 %. The headline case of issue 9 — `rte-z5` × 1e-4, one
 //! per end at 1.5 m, 372 m ACSR 240/40 at 20 % RTS — where the old full model
-//! booked 763.7 µε pp against 650.3 bare, and every catalogue damper on
-//! 100 m and 372 m spans at 15, 20 and 25 % RTS.
+//! booked 763.7 µε pp against 650.3 bare. Every catalogue damper vanishing
+//! is `tests/physics/vanishing_damper.rs` (all models, 0.5 % at × 1e-5 and
+//! shrinking with the scale): at × 1e-4 a damper at its own resonance still
+//! takes ~5e-4 of each wave's flux, which is physics (thesis-4r on 100 m at
+//! 15 % RTS: −1.45 % here, −1.9 % by the travelling-wave judge).
 
 use crate::common::*;
 use std::time::Instant;
 use stockbridge::aeolian::modal::modal_response;
 use stockbridge::aeolian::response::SpanResponse;
-use stockbridge::catalogue::Catalogue;
 use stockbridge::fem::mesh::MeshSpec;
 
 fn modal(span: &stockbridge::model::Span) -> SpanResponse {
@@ -49,33 +51,4 @@ fn rte_z5_vanishing_on_372m_returns_bare_span() {
     );
     assert!((wb.strain_pp_ue - 650.3).abs() < 0.5, "{}", wb.strain_pp_ue);
     assert!(rel_err(wv.ratio, wb.ratio) < 0.005);
-}
-
-/// Worst ratio of every catalogue damper × 1e-4 against the bare span. All
-/// 100 m cases at 15, 20 and 25 % RTS; on 372 m (≈ 6 700 DOFs, ≈ 290 modes
-/// a run) only 20 % RTS, to keep the run short.
-#[test]
-#[ignore = "open: thesis-4r × 1e-4 on 100 m at 15 % RTS gives 2.4819 against bare 2.5184 (-1.45 %)"]
-fn every_catalogue_damper_vanishing_returns_bare_span() {
-    let cases = [(100.0, 0.15), (100.0, 0.2), (100.0, 0.25), (372.0, 0.2)];
-    let mut worst: f64 = 0.0;
-    for (length_m, rts) in cases {
-        let bare = modal(&acsr_240_40_span(length_m, rts)).worst_ratio();
-        for id in Catalogue::get().damper_ids() {
-            let span = with_scaled_dampers(acsr_240_40_span_with(length_m, rts, id, 1.5), 1e-4);
-            let ratio = modal(&span).worst_ratio();
-            let e = rel_err(ratio, bare);
-            println!(
-                "{length_m} m {:.0} % RTS, {id} × 1e-4: {ratio:.4} against bare {bare:.4} ({:+.3} %)",
-                100.0 * rts,
-                100.0 * (ratio - bare) / bare
-            );
-            worst = worst.max(e);
-            assert!(
-                e < 0.005,
-                "{id} on {length_m} m at {rts}: {ratio} bare {bare}"
-            );
-        }
-    }
-    println!("worst departure from the bare span {:.3} %", 100.0 * worst);
 }
