@@ -408,7 +408,7 @@ impl PreparedResponse {
                 Judgement {
                     response,
                     dofs: modes.dofs(),
-                    by: Judged::Modal(modes),
+                    by: Judged::Modal(Box::new(modes)),
                 }
             }
         };

@@ -1,6 +1,6 @@
 //! The full span on its damped modes (docs/physics.md §7b, `"model": "modal"`).
 //!
-//! Why: the older full-span model (`resonance`) drove the *undamped* coupled
+//! Why: v1's full-span model drove the *undamped* coupled
 //! modes. A damper whose own resonance lies in the band hybridises with span
 //! modes there, and driving such a hybrid gave envelopes (and strains) that
 //! no damped system has: a vanishing damper did not return the bare span.

@@ -234,7 +234,7 @@ pub enum Judged {
     TravellingWave(TravellingWaveModel),
     /// The span is too short for two end models (or carries no tension):
     /// the whole span on its modes.
-    Modal(DampedModes),
+    Modal(Box<DampedModes>),
 }
 
 /// A response as the judge gives it: the travelling-wave model on `grid_hz`,
@@ -269,6 +269,6 @@ pub fn judge(
     Ok(Judgement {
         response,
         dofs: modes.dofs(),
-        by: Judged::Modal(modes),
+        by: Judged::Modal(Box::new(modes)),
     })
 }

@@ -314,7 +314,7 @@ fn solve_with_rule(
     let rho = reflection.map(|r| r.clamp(MIN_REFLECTION, 1.0));
     let spread = rho.map(|r| -r.ln());
     let (bare, bare_status) = laws.bare_amplitude();
-    if bare_status == BalanceStatus::NoSustainedVibration || !(bare > 0.0) {
+    if bare_status == BalanceStatus::NoSustainedVibration || bare.is_nan() || bare <= 0.0 {
         return WaveBalance::none(rho);
     }
     let widest = spread[0].max(spread[1]);
