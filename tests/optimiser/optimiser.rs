@@ -194,12 +194,21 @@ fn seeds_that_stopped_the_eigensolver_now_answer() {
     let text = include_str!("../../api/examples/optimisation.json");
     for seed in [2, 5] {
         let mut c: Value = serde_json::from_str(text).unwrap();
-        c["search"] = json!({"max_per_end": 2, "scenarios": {"tension_rts_percent": [15, 20]}, "seed": seed});
+        c["search"] =
+            json!({"max_per_end": 2, "scenarios": {"tension_rts_percent": [15, 20]}, "seed": seed});
         let out = run(&c);
         for design in out["by_count"].as_array().unwrap() {
             let r = &design["ratios"];
-            assert!(r["travelling_wave"].is_number() && r["modal"].is_number() && r["harmonic_balance"].is_number(), "seed {seed}: {design}");
+            assert!(
+                r["travelling_wave"].is_number()
+                    && r["modal"].is_number()
+                    && r["harmonic_balance"].is_number(),
+                "seed {seed}: {design}"
+            );
         }
-        assert!(out["recommended"]["worst_ratio"].is_number(), "seed {seed}: {out}");
+        assert!(
+            out["recommended"]["worst_ratio"].is_number(),
+            "seed {seed}: {out}"
+        );
     }
 }
