@@ -1,7 +1,8 @@
 //! An optimisation with up to 3 dampers per end, positions and counterweight
 //! mass split, 3 scenarios (15/20/25 % RTS), the full band, on the 372 m ACSR
-//! 240/40 span (examples/optimise-mass-split-372m.json), including the
-//! full-model verification of every reported design. Budget (docs/interfaces.md "Performance budgets"): ≤ 10 s.
+//! 240/40 span (examples/optimise-mass-split-372m.json), searched on the
+//! judge, with the modal and harmonic-balance cross-checks of every reported
+//! design. Budget (docs/interfaces.md "Performance budgets"): ≤ 10 s.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
