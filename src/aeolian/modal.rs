@@ -20,11 +20,14 @@
 //! 2. Per mode, loops between the minima of the conductor's |φ| (a damped
 //!    mode has no zero crossings), each loop's maximum Y_i, and the exact
 //!    messenger dissipation ½ω φ_dᴴK_η,d φ_d; the energy balance
-//!    (`balance::solve_balance`) scales the shape.
+//!    (`balance::solve_balance`) scales the shape. A stretch with no minimum
+//!    (a travelling wave) is cut into half-wave loops; a mode wider than the
+//!    span's mode spacing (a damper's own resonance) is no span resonance and
+//!    is reported not sustained ([`bandwidth_over_spacing`]).
 //! 3. The report of every mode through `response::ResonanceReport`, labelled
 //!    `damper_local` when more than half its kinetic energy is in the dampers.
 
-use super::balance::{solve_balance, Balance, Loops};
+use super::balance::{solve_balance, Balance, BalanceStatus, Loops, Powers};
 use super::response::Envelope;
 use super::response::{
     ClampEvaluator, DamperAmplitudes, ResonanceReport, ResonanceResult, SpanResponse,
@@ -36,7 +39,7 @@ use crate::fem::beam::{shape, shape_slope};
 use crate::fem::damper::{counterweight_displacements, dissipated_power_w};
 use crate::fem::mesh::MeshSpec;
 use crate::fem::modes::{span_modes, Mode, ModeRange};
-use crate::fem::waves::loop_length_m;
+use crate::fem::waves::{loop_length_m, wavenumbers};
 use crate::fem::FemError;
 use crate::linalg::skyline::{combine, LdlFactor, LinalgError, SkylineMatrix};
 use crate::model::standards::BENDING_POINT_M;
@@ -71,10 +74,16 @@ const SAME_SHAPE_COS2: f64 = 0.5;
 /// the mode it found twice; doubled while it keeps finding found modes.
 const DEFLATION_RADIUS_START: f64 = 3.0;
 const DEFLATION_ATTEMPTS: usize = 12;
+/// A mode whose half-power bandwidth exceeds this many of the span's mode
+/// spacings is no resonance of the span ([`bandwidth_over_spacing`]).
+pub const SPAN_RESONANCE_LIMIT: f64 = 1.0;
 /// Samples of |w| per element when looking for loop minima and maxima.
 const SAMPLES_PER_ELEMENT: usize = 2;
 /// Two loop minima closer than this fraction of the loop length λ/2 are one.
 const MIN_LOOP_FRACTION: f64 = 0.5;
+/// A stretch between loop cuts longer than this many half-waves holds no
+/// standing wave (a travelling one): it is cut into half-wave loops.
+const TRAVELLING_LOOPS: f64 = 2.0;
 
 /// One complex mode of (K + iK_η)φ = λMφ.
 #[derive(Debug, Clone)]
@@ -623,7 +632,41 @@ fn hermitian_norm(x: &[Complex64]) -> f64 {
     x.iter().map(|v| v.norm_sqr()).sum::<f64>().sqrt()
 }
 
-/// The balance and report of one damped mode.
+/// Im λ_n over the span's mode spacing Δλ = 2ω·πc_g/L (c_g the group
+/// velocity of the conductor's propagating wave at f_n): the mode's
+/// half-power bandwidth ζω in units of the spacing Δω = πc_g/L, and
+/// equivalently ζωL/(πc_g), the e-folds (over π) by which its envelope
+/// falls across the span.
+///
+/// Why: the balance of §7b.2 holds the mode's shape and asks the wind to
+/// cancel its damping, which makes λ real at that shape: a perturbation, good
+/// while the shift Im λ stays inside the spacing to the neighbouring modes.
+/// A damper's own resonance (thesis-4r near 37–39 Hz, η = 0.1) is a damped
+/// mode with 2ζ ≈ 0.05–0.065, 5–7 spacings wide on 372 m: a wave running
+/// into its damper, |w| falling as e^(−ζωx/c_g) (10⁻⁵ by mid-span), which no
+/// real-ω steady state has: at real ω the lossless conductor between the
+/// ends only changes amplitude by the wind's and self-damping's g per metre,
+/// and the end reflects |R| ≈ 0.99 there (§7a), so the steady state is the
+/// standing wave of the span modes beside it, each balanced in its own
+/// right. Balanced on its own shape, such a mode booked the CIGRE curve's
+/// power at vanishing amplitude (fnc(0) > 0) over the whole span into its
+/// damper: 3.6× the worst span mode's ratio on thesis-4r 1.5 m from each
+/// clamp, 15 % RTS (1.9× before its loops were cut at half-waves, when the
+/// clamp-to-damper loop's maximum stood for 211 m of span). The span modes
+/// stay far below the limit (≤ 0.3 with the thesis damper; |R| ≥ 0.04 at
+/// each end keeps a span mode under 1).
+pub fn bandwidth_over_spacing(span: &Span, mode: &DampedMode) -> f64 {
+    let c = &span.conductor;
+    let omega = 2.0 * PI * mode.frequency_hz;
+    let (k1, _) = wavenumbers(span.tension_n, c.ei_min_nm2, c.mass_kg_m, omega);
+    let group = k1 * (span.tension_n + 2.0 * c.ei_min_nm2 * k1 * k1) / (c.mass_kg_m * omega);
+    let spacing = 2.0 * omega * PI * group / span.length_m;
+    mode.lambda.im / spacing
+}
+
+/// The balance and report of one damped mode; a mode wider than
+/// `SPAN_RESONANCE_LIMIT` spacings ([`bandwidth_over_spacing`]) is reported
+/// not sustained, at zero amplitude.
 fn mode_result(
     span: &Span,
     system: &System,
@@ -644,16 +687,28 @@ fn mode_result(
         .zip(&system.dampers)
         .map(|(local, m)| dissipated_power_w(m, omega, local))
         .collect();
-    let balance = solve_balance(
-        Loops {
-            lengths_m: &lengths,
-            y_zp_m: &peaks,
-        },
-        f,
-        span.tension_n,
-        unit_damper_w.iter().sum(),
-        settings,
-    );
+    let balance = if bandwidth_over_spacing(span, mode) > SPAN_RESONANCE_LIMIT {
+        Balance {
+            scale: 0.0,
+            status: BalanceStatus::NoSustainedVibration,
+            powers: Powers {
+                wind: 0.0,
+                self_damping: 0.0,
+                dampers: 0.0,
+            },
+        }
+    } else {
+        solve_balance(
+            Loops {
+                lengths_m: &lengths,
+                y_zp_m: &peaks,
+            },
+            f,
+            span.tension_n,
+            unit_damper_w.iter().sum(),
+            settings,
+        )
+    };
     let mut report = ResonanceReport::new(evaluator);
     report_suspensions(&mut report, span, system, q, balance.scale);
     report_dampers(
@@ -756,14 +811,22 @@ struct Sample {
     element: usize,
 }
 
+/// The loops the balance of `mode` uses: their lengths and maxima of |w|
+/// (unit shape), as [`loops_of`] cuts them.
+pub fn mode_loops(span: &Span, modes: &DampedModes, mode: &DampedMode) -> (Vec<f64>, Vec<f64>) {
+    loops_of(span, &modes.system, &mode.vector, mode.frequency_hz)
+}
+
 /// Loop lengths and maxima of |w| of the complex shape q: the span is cut
 /// at the local minima of |w| (polished), minima closer than half a loop
-/// merged, and each loop's largest |w| polished.
+/// merged, stretches without a minimum cut into half-wave loops
+/// ([`split_travelling`]), and each loop's largest |w| polished.
 fn loops_of(span: &Span, system: &System, q: &[Complex64], f: f64) -> (Vec<f64>, Vec<f64>) {
     let samples = sample_w2(system, q);
     let c = &span.conductor;
     let half_wave = loop_length_m(span.tension_n, c.ei_min_nm2, c.mass_kg_m, f);
     let cuts = loop_cuts(system, q, &samples, MIN_LOOP_FRACTION * half_wave);
+    let cuts = split_travelling(&cuts, half_wave);
     let lengths: Vec<f64> = cuts.windows(2).map(|c| c[1] - c[0]).collect();
     let peaks = loop_peaks(system, q, &samples, &cuts);
     (lengths, peaks)
@@ -824,6 +887,33 @@ fn loop_cuts(system: &System, q: &[Complex64], samples: &[Sample], min_gap: f64)
     let mut positions: Vec<f64> = cuts.into_iter().map(|(x, _)| x).collect();
     positions.push(end);
     positions
+}
+
+/// Every stretch between cuts longer than `TRAVELLING_LOOPS` half-waves cut
+/// into ⌈length / half-wave⌉ equal loops.
+///
+/// Why: on a standing wave the minima of |w| are half a wave apart (across a
+/// damper, with the merging of close minima, at most 1.5). A strongly damped
+/// mode (a damper's own, 2ζ ≈ 0.06 at η = 0.1) carries a wave whose
+/// amplitude decays as e^(−ζk₁x) away from its damper, and |w| has no
+/// minimum along it: uncut, the clamp-to-damper loop's maximum was booked
+/// over ~210 m of span where the wave is 10⁻¹…10⁻⁵ of it, and the balance
+/// sustained that mode at 1.9× the span modes' strain. Cut into half-wave
+/// loops, each sees its own largest |w| (a⁺ + a⁻, the `loop_max` amplitude
+/// of §7a on a travelling wave).
+fn split_travelling(cuts: &[f64], half_wave: f64) -> Vec<f64> {
+    let mut out = Vec::with_capacity(cuts.len());
+    for pair in cuts.windows(2) {
+        let (a, b) = (pair[0], pair[1]);
+        out.push(a);
+        let length = b - a;
+        if half_wave > 0.0 && length > TRAVELLING_LOOPS * half_wave {
+            let n = (length / half_wave).ceil() as usize;
+            out.extend((1..n).map(|k| a + length * k as f64 / n as f64));
+        }
+    }
+    out.extend(cuts.last());
+    out
 }
 
 /// The largest |w| between consecutive cuts, polished.
