@@ -808,7 +808,7 @@ components:
               reflection_abs: {type: array, items: {type: number}, minItems: 2, maxItems: 2, description: 'travelling_wave: |R_A|, |R_B|.'}
               envelope_end_mid_ratio: {type: number, description: 'travelling_wave: the larger end''s loop amplitude over mid-span''s.'}
               damper_local: {type: boolean, description: 'modal: more than half of the mode''s kinetic energy is in the dampers.'}
-              status: {type: string, enum: [converged, wind_limited, no_sustained_vibration]}
+              status: {type: string, enum: [converged, wind_limited, no_sustained_vibration, not_a_span_resonance]}
               clamps:
                 type: array
                 items: {$ref: '#/components/schemas/Clamp'}

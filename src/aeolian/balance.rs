@@ -19,6 +19,10 @@ pub enum BalanceStatus {
     WindLimited,
     /// Dissipation exceeds the wind input at every amplitude: no sustained vibration.
     NoSustainedVibration,
+    /// Modal model: a damped mode wider than the spacing of the span's modes
+    /// (a damper's own mode, Im λ > Δλ): not a resonance of the span, so not
+    /// balanced (docs/physics.md §7b); its neighbours carry the response there.
+    NotASpanResonance,
 }
 
 /// The three powers at the balance, in W over the whole span.

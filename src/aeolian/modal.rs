@@ -666,7 +666,7 @@ pub fn bandwidth_over_spacing(span: &Span, mode: &DampedMode) -> f64 {
 
 /// The balance and report of one damped mode; a mode wider than
 /// `SPAN_RESONANCE_LIMIT` spacings ([`bandwidth_over_spacing`]) is reported
-/// not sustained, at zero amplitude.
+/// `not_a_span_resonance`, at zero amplitude.
 fn mode_result(
     span: &Span,
     system: &System,
@@ -690,7 +690,7 @@ fn mode_result(
     let balance = if bandwidth_over_spacing(span, mode) > SPAN_RESONANCE_LIMIT {
         Balance {
             scale: 0.0,
-            status: BalanceStatus::NoSustainedVibration,
+            status: BalanceStatus::NotASpanResonance,
             powers: Powers {
                 wind: 0.0,
                 self_damping: 0.0,

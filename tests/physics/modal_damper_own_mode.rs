@@ -7,7 +7,7 @@
 //!   under 0.3 spacings: the limit of 1 separates them.
 //! - Its loops are at most two half-waves long (the stretch without a minimum
 //!   of |w| is cut), where one 211 m loop stood before.
-//! - With that pair reported not sustained, 7b's worst ratio is within 2 % of
+//! - With that pair reported `not_a_span_resonance`, 7b's worst ratio is within 2 % of
 //!   the judge's (7a): it read 1.242 against 0.672 at 15 % and 1.644 against
 //!   1.211 at 20 %.
 
@@ -138,10 +138,10 @@ fn damped_modes_agree_with_the_judge_beside_the_damper_own_mode() {
         let not_sustained = b
             .resonances
             .iter()
-            .filter(|r| r.status == BalanceStatus::NoSustainedVibration)
+            .filter(|r| r.status == BalanceStatus::NotASpanResonance)
             .count();
         println!(
-            "{rts} % RTS: 7a {ra:.4}, 7b {rb:.4} ({:+.2} %), {not_sustained} modes not sustained",
+            "{rts} % RTS: 7a {ra:.4}, 7b {rb:.4} ({:+.2} %), {not_sustained} modes not a span resonance",
             100.0 * (rb - ra) / ra
         );
         assert!((rb - ra).abs() < 0.02 * ra, "{rts} %: 7a {ra} 7b {rb}");
