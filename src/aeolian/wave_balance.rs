@@ -223,18 +223,21 @@ impl Envelope<'_> {
         }
     }
 
-    /// ∫₀^s p(E(r)) dx/dr dr for p = wind and self-damping, in W.
+    /// ∫₀^s p(E(r)) dx/dr dr for p = wind and self-damping, in W, in one
+    /// pass over the nodes (each law evaluated once per node).
     fn powers_w(&self, s: f64) -> Option<(f64, f64, bool)> {
         let mut limited = false;
-        let rule = self.rule_to(s);
-        let wind = integrate(rule, s, |r| {
-            let (p, lim) = self.laws.wind_w_m(self.amplitude_m(r));
+        let c = 0.25 * self.y_mid_m * self.y_mid_m;
+        let [wind, selfd] = integrate_pair(self.rule_to(s), s, |r| {
+            let e = self.amplitude_m(r);
+            let (p_w, lim) = self.laws.wind_w_m(e);
+            let p_c = self.laws.self_damping_w_m(e);
             limited |= lim;
-            self.dx_dr(r).map(|d| p * d)
-        })?;
-        let selfd = integrate(rule, s, |r| {
-            let p = self.laws.self_damping_w_m(self.amplitude_m(r));
-            self.dx_dr(r).map(|d| p * d)
+            let g = p_w - p_c;
+            (g > 0.0).then(|| {
+                let dx = 2.0 * self.flux_per_a2 * c * r.cosh() / g;
+                [p_w * dx, p_c * dx]
+            })
         })?;
         Some((wind, selfd, limited))
     }
@@ -250,14 +253,25 @@ fn shape_factor(convention: WaveConvention, r: f64) -> f64 {
 
 /// ∫₀^s f(r) dr by Gauss–Legendre on panels graded toward s; None if f is.
 fn integrate(rule: Quadrature, s: f64, mut f: impl FnMut(f64) -> Option<f64>) -> Option<f64> {
+    integrate_pair(rule, s, |r| f(r).map(|v| [v, 0.0])).map(|[v, _]| v)
+}
+
+/// Two integrals over the same nodes.
+fn integrate_pair(
+    rule: Quadrature,
+    s: f64,
+    mut f: impl FnMut(f64) -> Option<[f64; 2]>,
+) -> Option<[f64; 2]> {
+    let mut total = [0.0; 2];
     if s <= 0.0 {
-        return Some(0.0);
+        return Some(total);
     }
-    let mut total = 0.0;
     for [a, b] in panels(rule, s) {
         let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
         for (x, w) in GAUSS_X.iter().zip(GAUSS_W) {
-            total += w * half * (f(mid - half * x)? + f(mid + half * x)?);
+            let [p, q] = [f(mid - half * x)?, f(mid + half * x)?];
+            total[0] += w * half * (p[0] + q[0]);
+            total[1] += w * half * (p[1] + q[1]);
         }
     }
     Some(total)
@@ -520,7 +534,11 @@ fn finish(env: &Envelope, spread: [f64; 2], length_m: f64, rho: [f64; 2]) -> Wav
         )
     } else {
         let (wa, sa, la) = env.powers_w(spread[0]).unwrap_or((0.0, 0.0, false));
-        let (wb, sb, lb) = env.powers_w(spread[1]).unwrap_or((0.0, 0.0, false));
+        let (wb, sb, lb) = if spread[1] == spread[0] {
+            (wa, sa, la)
+        } else {
+            env.powers_w(spread[1]).unwrap_or((0.0, 0.0, false))
+        };
         (wa + wb, sa + sb, la || lb)
     };
     let c_half = 0.5 * env.y_mid_m;
