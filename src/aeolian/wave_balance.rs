@@ -494,7 +494,7 @@ fn refine(
             continue;
         };
         let fc = l - length_m;
-        if fc.abs() <= 1e-11 * length_m {
+        if fc.abs() <= 1e-9 * length_m {
             return c;
         }
         if (fc > 0.0) == (fa > 0.0) {
