@@ -22,6 +22,7 @@ use crate::model::{Damper, End, Span};
 use baselines::{baselines, per_end, BaselineDesign};
 use control::Progress;
 use objective::{EvalError, Objective, ScenarioModel};
+use rayon::prelude::*;
 use serde::Serialize;
 use space::{DesignSpace, Slot};
 use spec::{Candidates, SearchSpec};
@@ -188,12 +189,14 @@ pub fn optimise(
     // report resolution and, if asked, the cross-checks.
     objective.begin_stage(0.8, 0.2, 1);
     let target = 1.0 - spec.margin;
+    // Designs in parallel as well as their scenarios: the cross-checks are
+    // most of the report's cost, and 3 scenarios alone leave a core idle.
     let by_count = found
-        .iter()
+        .par_iter()
         .map(|(space, candidates)| report_count(&objective, &spec, space, candidates, target))
         .collect::<Result<Vec<_>, _>>()?;
     let baseline_results = rules
-        .iter()
+        .par_iter()
         .map(|rule| {
             let ratios = score(&objective, spec.verify, &rule.slots)?;
             Ok(BaselineResult {
