@@ -209,44 +209,78 @@ fn scan_down(
 /// The root in the bracket [(lo, f_lo), (hi, f_hi)] by Illinois (modified
 /// regula falsi) in ln s, to 1e-12 in ln s.
 fn illinois_in_ln(net_at: &impl Fn(f64) -> f64, [(lo, f_lo), (hi, f_hi)]: [(f64, f64); 2]) -> f64 {
-    let (mut a, mut b) = (lo.ln(), hi.ln());
-    let (mut fa, mut fb) = (f_lo, f_hi);
+    let stop = Stop {
+        x_abs: 1e-12,
+        x_rel: 0.0,
+        f_abs: 0.0,
+        iterations: 100,
+    };
+    match illinois(
+        |x| net_at(x.exp()),
+        [(lo.ln(), f_lo), (hi.ln(), f_hi)],
+        stop,
+    ) {
+        Illinois::Root(x) => x.exp(),
+        Illinois::Bracket([(a, _), (b, _)]) => (0.5 * (a + b)).exp(),
+    }
+}
+
+/// When an Illinois iteration stops: the bracket narrower than
+/// x_abs + x_rel·|a|, or |f| ≤ f_abs at a point, or after `iterations`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Stop {
+    pub x_abs: f64,
+    pub x_rel: f64,
+    pub f_abs: f64,
+    pub iterations: usize,
+}
+
+/// How an Illinois iteration ended: at a point where |f| ≤ f_abs, or with
+/// the final bracket (each caller picks its end).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Illinois {
+    Root(f64),
+    Bracket([(f64, f64); 2]),
+}
+
+/// Illinois (modified regula falsi) on a sign change [(a, f_a), (b, f_b)] of
+/// f, the one root finder of the balances (uniform loops here, the
+/// travelling waves, the harmonic balance): a falsi step kept strictly
+/// inside the bracket (else bisection), the retained end's value halved when
+/// the same end is kept twice.
+pub(crate) fn illinois(
+    f: impl Fn(f64) -> f64,
+    [(mut a, mut fa), (mut b, mut fb)]: [(f64, f64); 2],
+    stop: Stop,
+) -> Illinois {
     let mut side = 0;
-    for _ in 0..100 {
-        if (b - a).abs() <= 1e-12 {
+    for _ in 0..stop.iterations {
+        if (b - a).abs() <= stop.x_abs + stop.x_rel * a.abs() {
             break;
         }
-        let c = if fa != fb {
-            (a * fb - b * fa) / (fb - fa)
-        } else {
-            0.5 * (a + b)
-        };
-        let c = if c > a.min(b) && c < a.max(b) {
+        let c = (a * fb - b * fa) / (fb - fa);
+        let c = if c.is_finite() && c > a.min(b) && c < a.max(b) {
             c
         } else {
             0.5 * (a + b)
         };
-        let fc = net_at(c.exp());
-        if fc == 0.0 {
-            a = c;
-            b = c;
-            break;
+        let fc = f(c);
+        if fc.abs() <= stop.f_abs {
+            return Illinois::Root(c);
         }
         if (fc > 0.0) == (fa > 0.0) {
-            a = c;
-            fa = fc;
+            (a, fa) = (c, fc);
             if side == -1 {
                 fb *= 0.5;
             }
             side = -1;
         } else {
-            b = c;
-            fb = fc;
+            (b, fb) = (c, fc);
             if side == 1 {
                 fa *= 0.5;
             }
             side = 1;
         }
     }
-    (0.5 * (a + b)).exp()
+    Illinois::Bracket([(a, fa), (b, fb)])
 }

@@ -30,7 +30,7 @@
 //! stops when the amplitude and λ stop moving; then the shape is an
 //! eigenvector with a real eigenvalue: wind input equals all dissipation.
 
-use super::balance::{Balance, BalanceStatus, Powers};
+use super::balance::{illinois, Balance, BalanceStatus, Illinois, Powers, Stop};
 use super::response::{
     damper_bending_pp, governing_frequencies, ClampEvaluator, DamperAmplitudes, ResonanceReport,
     ResonanceResult, SpanResponse,
@@ -849,36 +849,19 @@ fn bracket_root(net: &impl Fn(f64) -> f64, start: f64, floor: f64) -> Option<Bra
 
 /// The root of net in [lo, hi] (net(lo) < 0 ≤ net(hi)) by Illinois in ln s, to 1e-14.
 fn illinois_in_ln(net: &impl Fn(f64) -> f64, lo: f64, hi: f64) -> f64 {
-    let (mut a, mut b) = (lo.ln(), hi.ln());
-    let (mut fa, mut fb) = (net(lo), net(hi));
-    let mut side = 0;
-    for _ in 0..200 {
-        if (b - a).abs() <= 1e-14 || fb == 0.0 {
-            break;
-        }
-        let mut c = (a * fb - b * fa) / (fb - fa);
-        if !(c > a.min(b) && c < a.max(b)) {
-            c = 0.5 * (a + b);
-        }
-        let fc = net(c.exp());
-        if (fc < 0.0) == (fa < 0.0) {
-            (a, fa) = (c, fc);
-            if side == -1 {
-                fb *= 0.5;
-            }
-            side = -1;
-        } else {
-            (b, fb) = (c, fc);
-            if side == 1 {
-                fa *= 0.5;
-            }
-            side = 1;
-        }
+    let (f_lo, f_hi) = (net(lo), net(hi));
+    if f_hi == 0.0 {
+        return hi;
     }
-    if fb == 0.0 {
-        b.exp()
-    } else {
-        (0.5 * (a + b)).exp()
+    let stop = Stop {
+        x_abs: 1e-14,
+        x_rel: 0.0,
+        f_abs: 0.0,
+        iterations: 200,
+    };
+    match illinois(|x| net(x.exp()), [(lo.ln(), f_lo), (hi.ln(), f_hi)], stop) {
+        Illinois::Root(x) => x.exp(),
+        Illinois::Bracket([(a, _), (b, _)]) => (0.5 * (a + b)).exp(),
     }
 }
 

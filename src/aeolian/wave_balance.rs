@@ -15,7 +15,7 @@
 //! (`energy`). As |R_j| → 1 the interval shrinks to a point and the balance
 //! becomes the uniform-loop one (docs/physics.md §7a, last paragraph).
 
-use super::balance::{solve_balance, BalanceStatus, Loops};
+use super::balance::{illinois, solve_balance, BalanceStatus, Illinois, Loops, Stop};
 use super::settings::{AeolianSettings, WaveConvention};
 
 /// Smallest reflection magnitude used: a perfectly absorbing end is the limit
@@ -469,56 +469,34 @@ fn step_up(excess: &impl Fn(f64) -> Option<f64>, (mut v, mut f): (f64, f64)) -> 
     }
 }
 
-/// The root of needed(v) = L inside the bracket, by Illinois to 1e-12 in v.
+/// The root of needed(v) = L inside the bracket, by Illinois to 1e-12 in v
+/// (relative) or 1e-9 of the span in the length.
 fn refine(
     needed: &impl Fn(f64) -> Option<f64>,
     length_m: f64,
-    (mut a, mut fa): (f64, f64),
-    (mut b, mut fb): (f64, f64),
+    hi: (f64, f64),
+    lo: (f64, f64),
 ) -> f64 {
-    let mut side = 0;
-    for _ in 0..100 {
-        if (b - a).abs() <= 1e-12 * (1.0 + a.abs()) {
-            break;
-        }
-        let c = (a * fb - b * fa) / (fb - fa);
-        let c = if c.is_finite() && c > a.min(b) && c < a.max(b) {
-            c
-        } else {
-            0.5 * (a + b)
-        };
-        let Some(l) = needed(c) else {
-            // g ≤ 0 inside the bracket cannot happen (both ends evaluated);
-            // keep the upper end.
-            b = c;
-            continue;
-        };
-        let fc = l - length_m;
-        if fc.abs() <= 1e-9 * length_m {
-            return c;
-        }
-        if (fc > 0.0) == (fa > 0.0) {
-            a = c;
-            fa = fc;
-            if side == -1 {
-                fb *= 0.5;
+    let stop = Stop {
+        x_abs: 1e-12,
+        x_rel: 1e-12,
+        f_abs: 1e-9 * length_m,
+        iterations: 100,
+    };
+    // g ≤ 0 inside the bracket cannot happen (both ends were evaluated); a
+    // NaN there keeps the upper end.
+    let excess = |v: f64| needed(v).map_or(f64::NAN, |l| l - length_m);
+    match illinois(excess, [hi, lo], stop) {
+        Illinois::Root(v) => v,
+        // The side with needed ≥ L is the safe one (the amplitude is then
+        // not below the root).
+        Illinois::Bracket([(a, fa), (b, _)]) => {
+            if fa >= 0.0 {
+                a
+            } else {
+                b
             }
-            side = -1;
-        } else {
-            b = c;
-            fb = fc;
-            if side == 1 {
-                fa *= 0.5;
-            }
-            side = 1;
         }
-    }
-    // The root is where needed = L; the side with needed ≥ L is the safe one
-    // (the amplitude is then not below the root).
-    if fa >= 0.0 {
-        a
-    } else {
-        b
     }
 }
 
