@@ -166,3 +166,23 @@ pub fn with_scaled_dampers(mut span: Span, factor: f64) -> Span {
     }
     span
 }
+
+/// The classical bare-span amplitude at f: p_w(Y) = p_c(Y), by bisection in
+/// ln Y, solved here independently of the balance solvers (docs/physics.md §9.6).
+pub fn classical_y(settings: &AeolianSettings, f: f64, tension_n: f64) -> f64 {
+    let net = |y: f64| {
+        settings.wind.power_w_m(y, f, settings.diameter_m).power_w_m
+            - settings.self_damping.power_w_m(y, f, tension_n)
+    };
+    let (mut lo, mut hi) = (1e-9, 10.0 * settings.diameter_m);
+    assert!(net(lo) > 0.0 && net(hi) < 0.0);
+    for _ in 0..200 {
+        let mid = (lo * hi).sqrt();
+        if net(mid) > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    (lo * hi).sqrt()
+}

@@ -1,30 +1,10 @@
-//! Shared by the harmonic balance tests (docs/physics.md §7c): the classical
-//! per-metre balance, catalogue dampers with the input layer's documented
-//! defaults, a damper scaled toward nothing, and the worst counted ratio.
+//! Shared by the harmonic balance tests (docs/physics.md §7c): catalogue
+//! dampers with the input layer's documented defaults, the heavier arm and
+//! the worst counted ratio.
 
 use stockbridge::aeolian::response::ResonanceResult;
-use stockbridge::aeolian::settings::AeolianSettings;
 use stockbridge::catalogue::Catalogue;
 use stockbridge::model::{Arm, Damper};
-
-/// The classical bare-span amplitude at f: p_w(Y) = p_c(Y), by bisection in ln Y.
-pub fn classical_y(settings: &AeolianSettings, f: f64, tension_n: f64) -> f64 {
-    let net = |y: f64| {
-        settings.wind.power_w_m(y, f, settings.diameter_m).power_w_m
-            - settings.self_damping.power_w_m(y, f, tension_n)
-    };
-    let (mut lo, mut hi) = (1e-9, 10.0 * settings.diameter_m);
-    assert!(net(lo) > 0.0 && net(hi) < 0.0);
-    for _ in 0..200 {
-        let mid = (lo * hi).sqrt();
-        if net(mid) > 0.0 {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    (lo * hi).sqrt()
-}
 
 /// A catalogue damper with the defaults the input layer documents for null
 /// values (docs/physics.md §3): loss factor 0.1, clamp height 0.05 m, J_c = 0.

@@ -13,23 +13,6 @@ use stockbridge::aeolian::travelling::{band_grid, TravellingWaveModel};
 use stockbridge::fem::mesh::MeshSpec;
 use stockbridge::model::Span;
 
-fn classical_y(settings: &AeolianSettings, f: f64, tension_n: f64) -> f64 {
-    let net = |y: f64| {
-        settings.wind.power_w_m(y, f, settings.diameter_m).power_w_m
-            - settings.self_damping.power_w_m(y, f, tension_n)
-    };
-    let (mut lo, mut hi) = (1e-9, 10.0 * settings.diameter_m);
-    for _ in 0..200 {
-        let mid = (lo * hi).sqrt();
-        if net(mid) > 0.0 {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    (lo * hi).sqrt()
-}
-
 fn with_thesis_dampers(length_m: f64, rts: f64, distance_m: f64) -> Span {
     let mut span = acsr_240_40_span(length_m, rts);
     span.dampers
