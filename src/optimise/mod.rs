@@ -320,13 +320,8 @@ fn search_count(
 /// A design's ratios: the judge at report resolution and, when verifying,
 /// the modal model and the harmonic balance.
 fn score(objective: &Objective, verify: bool, slots: &[Slot]) -> Result<ModelRatios, EvalError> {
-    let travelling_wave = objective.judge_worst(slots, REPORT_BAND_POINTS)?;
-    let (modal, harmonic_balance) = if verify {
-        let (m, h) = objective.cross_checks(slots, REPORT_BAND_POINTS)?;
-        (Some(m), Some(h))
-    } else {
-        (None, None)
-    };
+    let (travelling_wave, checks) = objective.report_ratios(slots, REPORT_BAND_POINTS, verify)?;
+    let (modal, harmonic_balance) = (checks.map(|c| c.0), checks.map(|c| c.1));
     Ok(ModelRatios {
         travelling_wave,
         modal,

@@ -40,6 +40,10 @@ pub enum EvalError {
     Search(String),
 }
 
+/// One scenario's worst ratio on the judge, and (modal, harmonic balance)
+/// when cross-checked.
+type ScenarioRatios = (f64, Option<(f64, f64)>);
+
 pub(crate) struct Objective<'a> {
     /// The span without dampers.
     pub span: Span,
@@ -147,43 +151,34 @@ impl<'a> Objective<'a> {
         }
     }
 
-    /// Worst ratio of a design on the judge at `points` frequencies per scenario.
-    pub(crate) fn judge_worst(&self, slots: &[Slot], points: usize) -> Result<f64, EvalError> {
-        let placed = place_slots(&self.span, slots);
-        let mut worst: f64 = 0.0;
-        for sc in &self.scenarios {
-            let mut span = placed.clone();
-            span.tension_n = sc.tension_n;
-            let grid = band_grid(&sc.settings, points);
-            let r = judge(&span, &sc.settings, &self.mesh, &grid, &[])?.response;
-            worst = worst.max(r.worst_ratio());
-        }
-        Ok(worst)
-    }
-
-    /// A design's cross-checks over the scenarios (docs/physics.md §7): the
-    /// worst ratio on the modal model (7b, whole band) and on the harmonic
-    /// balance (7c) at the judge's governing frequencies at `points`
-    /// frequencies, scenarios in parallel. The harmonic balance counts only
-    /// where it found a self-consistent state.
-    pub(crate) fn cross_checks(
+    /// A design's worst ratio over the scenarios on the judge at `points`
+    /// frequencies and, with `cross_check`, on the modal model (7b, whole
+    /// band) and on the harmonic balance (7c) at the judge's governing
+    /// frequencies (docs/physics.md §7); scenarios in parallel, the judge run
+    /// once per scenario for both. The harmonic balance counts only where it
+    /// found a self-consistent state.
+    pub(crate) fn report_ratios(
         &self,
         slots: &[Slot],
         points: usize,
-    ) -> Result<(f64, f64), EvalError> {
+        cross_check: bool,
+    ) -> Result<(f64, Option<(f64, f64)>), EvalError> {
         if self.cancel.is_cancelled() {
             return Err(EvalError::Cancelled);
         }
         let placed = place_slots(&self.span, slots);
-        let per_scenario: Result<Vec<(f64, f64)>, ResponseError> = self
+        let per_scenario: Result<Vec<ScenarioRatios>, ResponseError> = self
             .scenarios
             .par_iter()
             .map(|sc| {
                 let mut span = placed.clone();
                 span.tension_n = sc.tension_n;
-                let (modal, _) = modal_response(&span, &sc.settings, &self.mesh, &[])?;
                 let grid = band_grid(&sc.settings, points);
                 let judged = judge(&span, &sc.settings, &self.mesh, &grid, &[])?.response;
+                if !cross_check {
+                    return Ok((judged.worst_ratio(), None));
+                }
+                let (modal, _) = modal_response(&span, &sc.settings, &self.mesh, &[])?;
                 let harmonic = harmonic::at_governing_frequencies(
                     &span,
                     &sc.settings,
@@ -196,11 +191,17 @@ impl<'a> Objective<'a> {
                 .filter_map(|(_, s)| s.ok())
                 .map(|s| SpanResponse::new(vec![s.result]).worst_ratio())
                 .fold(0.0, f64::max);
-                Ok((modal.worst_ratio(), harmonic))
+                Ok((judged.worst_ratio(), Some((modal.worst_ratio(), harmonic))))
             })
             .collect();
-        Ok(per_scenario?
-            .into_iter()
-            .fold((0.0, 0.0), |(a, b), (m, h)| (a.max(m), b.max(h))))
+        let per_scenario = per_scenario?;
+        let judge_worst = per_scenario.iter().map(|p| p.0).fold(0.0, f64::max);
+        let checks = cross_check.then(|| {
+            per_scenario
+                .iter()
+                .filter_map(|p| p.1)
+                .fold((0.0f64, 0.0f64), |(a, b), (m, h)| (a.max(m), b.max(h)))
+        });
+        Ok((judge_worst, checks))
     }
 }
