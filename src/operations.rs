@@ -656,6 +656,24 @@ impl PreparedOptimisation {
     }
 }
 
+impl PreparedOptimisation {
+    /// A mirrored design of the first candidate at `distances_m` from each
+    /// clamp on the optimiser's robust objective: its worst ratio.
+    pub fn robust_ratio(
+        &self,
+        distances_m: &[f64],
+        resolution: crate::optimise::Resolution,
+    ) -> Result<f64, OperationError> {
+        crate::optimise::judge_mirrored(&self.problem, distances_m, resolution)
+            .map(|(worst, _)| worst)
+            .map_err(|e| match e {
+                EvalError::Cancelled => OperationError::Cancelled,
+                EvalError::Response(f) => OperationError::from_compute(f, "search"),
+                EvalError::Search(s) => OperationError::Compute(ComputeFailure::Search(s)),
+            })
+    }
+}
+
 /// Damper placement optimisation: prepare, then run.
 pub fn optimise(
     request_json: &str,
@@ -679,7 +697,11 @@ pub fn optimisation_svg(out: &OptimiseOutput) -> String {
             )
         })
         .collect();
-    items.extend(r.baselines.iter().map(|b| (b.name.clone(), b.worst_ratio)));
+    items.extend(
+        r.baselines
+            .iter()
+            .map(|b| (b.name.clone(), b.design.worst_ratio)),
+    );
     crate::plot::ratio_bars_svg(
         &items,
         1.0 - r.margin,

@@ -10,10 +10,13 @@
 use super::balance::{Balance, Powers};
 use super::modal::{modal_response, DampedModes};
 use super::response::{
-    ClampEvaluator, DamperAmplitudes, Envelope, ResonanceReport, ResonanceResult, SpanResponse,
+    ClampEvaluator, ClampId, DamperAmplitudes, Envelope, ResonanceReport, ResonanceResult,
+    SpanResponse,
 };
 use super::settings::AeolianSettings;
-use super::wave_balance::{envelope_along_span, solve_wave_balance, PerMetre, WaveBalance};
+use super::wave_balance::{
+    envelope_along_span, solve_wave_balance, solve_wave_incident, PerMetre, WaveBalance,
+};
 use super::ResponseError;
 use crate::fem::end_model::{wave_energy_flux_w, EndModel, EndResponse};
 use crate::fem::mesh::MeshSpec;
@@ -124,7 +127,8 @@ impl TravellingWaveModel {
         for &f in frequencies_hz {
             let ends = self.responses(f)?;
             let balance = self.balance_at(settings, f, &ends);
-            out.push(self.report(&evaluator, f, &ends, &balance, damper_numbers));
+            let incident = balance.incident_m;
+            out.push(self.report(&evaluator, f, &ends, &balance, incident, damper_numbers));
         }
         Ok(SpanResponse::new(out))
     }
@@ -162,31 +166,43 @@ impl TravellingWaveModel {
         f: f64,
         ends: &[EndResponse; 2],
     ) -> WaveBalance {
+        self.balance_with(
+            settings,
+            f,
+            [ends[0].reflection.norm(), ends[1].reflection.norm()],
+        )
+    }
+
+    /// The travelling-wave balance at f between reflections of these magnitudes.
+    fn balance_with(&self, settings: &AeolianSettings, f: f64, rho: [f64; 2]) -> WaveBalance {
         let laws = PerMetre::new(settings, f, self.span.tension_n);
         solve_wave_balance(
             &laws,
             settings.convention,
             self.flux_per_a2(f),
             self.span.length_m,
-            [ends[0].reflection.norm(), ends[1].reflection.norm()],
+            rho,
         )
     }
 
     /// Every clamp, damper and power at f, each end's fields scaled by the
-    /// amplitude of the wave arriving there.
+    /// amplitude of the wave arriving there (`incident_m`, the wave
+    /// balance's own, or each end's from its worst pairing in
+    /// [`worst_over_variants`]).
     fn report(
         &self,
         evaluator: &ClampEvaluator,
         f: f64,
         ends: &[EndResponse; 2],
         wave: &WaveBalance,
+        incident_m: [f64; 2],
         damper_numbers: &[usize],
     ) -> ResonanceResult {
         let span = &self.span;
         let mut report = ResonanceReport::new(evaluator);
         let mut damper_w = 0.0;
         for (j, e) in ends.iter().enumerate() {
-            let a = wave.incident_m[j];
+            let a = incident_m[j];
             let (end, x_clamp) = if j == 0 {
                 (End::A, 0.0)
             } else {
@@ -225,6 +241,212 @@ impl TravellingWaveModel {
         result.clamps.sort_by(|p, q| p.x_m.total_cmp(&q.x_m));
         result.dampers.sort_by_key(|d| d.index);
         result
+    }
+}
+
+/// One clamp's worst ratio over the variants at one frequency.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VariantClamp {
+    pub location: ClampId,
+    pub ratio: f64,
+    pub counted: bool,
+    /// Which variant's end region gave it.
+    pub variant: usize,
+}
+
+/// Every clamp's worst over the variants at one frequency, in the clamp
+/// order of the first variant's report.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VariantRow {
+    pub frequency_hz: f64,
+    pub wind_speed_m_s: f64,
+    pub clamps: Vec<VariantClamp>,
+}
+
+/// The judge over variants of one span's end regions (each damper moved
+/// within its installation tolerance, say), each end's variants taken
+/// independently of the other's: at every frequency and clamp, the worst
+/// over every pairing of an end-A variant with an end-B variant.
+///
+/// Why it costs one balance per variant and end rather than one per
+/// pairing: an end's clamp fields and |R| depend only on its own region,
+/// and the wave arriving at end A grows with |R_B| (less is absorbed at B),
+/// so end A's worst pairing is with the end-B variant of largest |R_B| at
+/// that frequency, and likewise for B (checked against every pairing in
+/// tests/physics/travelling_wave_variants.rs). The models must share the
+/// span (length, conductor, tension, supports) and their clamp layout.
+pub fn worst_over_variants(
+    models: &[TravellingWaveModel],
+    settings: &AeolianSettings,
+    frequencies_hz: &[f64],
+) -> Result<Vec<VariantRow>, ResponseError> {
+    let Some(first) = models.first() else {
+        return Ok(Vec::new());
+    };
+    let evaluator = ClampEvaluator::new(
+        settings,
+        first.span.tension_n,
+        first.span.conductor.ei_min_nm2,
+    )?;
+    let row_at = |f: f64| variant_row(models, settings, &evaluator, f);
+    let mut rows = frequencies_hz
+        .iter()
+        .map(|&f| row_at(f))
+        .collect::<Result<Vec<_>, _>>()?;
+    refine_peaks(&mut rows, frequencies_hz, &row_at)?;
+    Ok(rows)
+}
+
+/// Every clamp's worst over the variants at f.
+fn variant_row(
+    models: &[TravellingWaveModel],
+    settings: &AeolianSettings,
+    evaluator: &ClampEvaluator,
+    f: f64,
+) -> Result<VariantRow, ResponseError> {
+    let first = &models[0];
+    let symmetric = models.iter().all(|m| m.mirrored);
+    let ends = models
+        .iter()
+        .map(|m| m.responses(f))
+        .collect::<Result<Vec<_>, _>>()?;
+    let strongest = |j: usize| {
+        ends.iter()
+            .map(|e| e[j].reflection.norm())
+            .fold(0.0, f64::max)
+    };
+    let rho_max = [strongest(0), strongest(1)];
+    let laws = PerMetre::new(settings, f, first.span.tension_n);
+    let balance = |rho: [f64; 2]| {
+        solve_wave_incident(
+            &laws,
+            settings.convention,
+            first.flux_per_a2(f),
+            first.span.length_m,
+            rho,
+        )
+    };
+    let mut row: Option<VariantRow> = None;
+    for (k, (model, e)) in models.iter().zip(&ends).enumerate() {
+        let rho = [e[0].reflection.norm(), e[1].reflection.norm()];
+        let at_a = balance([rho[0], rho_max[1]]);
+        // Mirrored variants: B's pairing (A_max, B_k) is A's (A_k, B_max) seen from the other end.
+        let incident = if symmetric {
+            [at_a.incident_m[0]; 2]
+        } else {
+            [
+                at_a.incident_m[0],
+                balance([rho_max[0], rho[1]]).incident_m[1],
+            ]
+        };
+        let result = model.report(evaluator, f, e, &at_a, incident, &[]);
+        merge_worst(&mut row, &result, k);
+    }
+    row.ok_or_else(|| ResponseError::Fem(FemError::Invalid("no variant to judge".into())))
+}
+
+/// Golden-section steps refining each peak: the bracket of two grid
+/// spacings shrinks to 0.618⁶ ≈ 5.6 % of itself, 0.24 % in frequency on the
+/// search grid and 0.1 % on the report's, where a peak 2 % wide is read
+/// within 4 % and 1 % of its height.
+const PEAK_REFINEMENT_STEPS: usize = 6;
+
+/// Peaks lower than this fraction of the grid's highest are left as sampled
+/// (a peak narrower than the grid spacing still shows above a third of its
+/// height at the nearest grid point).
+const PEAK_REFINEMENT_FLOOR: f64 = 0.35;
+
+/// The worst counted ratio of a row.
+fn row_worst(row: &VariantRow) -> f64 {
+    row.clamps
+        .iter()
+        .filter(|c| c.counted)
+        .map(|c| c.ratio)
+        .fold(0.0, f64::max)
+}
+
+/// Each local maximum of the rows' worst ratio, refined by golden-section
+/// search between its neighbouring grid points; the row is replaced by the
+/// refined one where that is higher. Why: two dampers at one end trap a
+/// conductor segment whose resonance is narrower than any affordable grid
+/// spacing (2 % wide at 60 Hz for 0.85 m between dampers), and a grid alone
+/// would let the optimiser park such a peak between its points.
+fn refine_peaks(
+    rows: &mut [VariantRow],
+    grid_hz: &[f64],
+    row_at: &impl Fn(f64) -> Result<VariantRow, ResponseError>,
+) -> Result<(), ResponseError> {
+    let worst: Vec<f64> = rows.iter().map(row_worst).collect();
+    let top = worst.iter().copied().fold(0.0, f64::max);
+    let n = rows.len();
+    for i in 0..n {
+        let left = if i > 0 { worst[i - 1] } else { f64::MIN };
+        let right = if i + 1 < n { worst[i + 1] } else { f64::MIN };
+        if n < 3 || worst[i] < left || worst[i] < right || worst[i] < PEAK_REFINEMENT_FLOOR * top {
+            continue;
+        }
+        let bracket = [grid_hz[i.saturating_sub(1)], grid_hz[(i + 1).min(n - 1)]];
+        let refined = golden_section_max(bracket, PEAK_REFINEMENT_STEPS, row_at)?;
+        if row_worst(&refined) > worst[i] {
+            rows[i] = refined;
+        }
+    }
+    Ok(())
+}
+
+/// The row with the largest worst ratio found by golden-section search on [a, b].
+fn golden_section_max(
+    [mut a, mut b]: [f64; 2],
+    steps: usize,
+    row_at: &impl Fn(f64) -> Result<VariantRow, ResponseError>,
+) -> Result<VariantRow, ResponseError> {
+    const INV_PHI: f64 = 0.618_033_988_749_894_8;
+    let mut c = b - INV_PHI * (b - a);
+    let mut d = a + INV_PHI * (b - a);
+    let (mut rc, mut rd) = (row_at(c)?, row_at(d)?);
+    for _ in 0..steps {
+        if row_worst(&rc) >= row_worst(&rd) {
+            (b, d, rd) = (d, c, rc);
+            c = b - INV_PHI * (b - a);
+            rc = row_at(c)?;
+        } else {
+            (a, c, rc) = (c, d, rd);
+            d = a + INV_PHI * (b - a);
+            rd = row_at(d)?;
+        }
+    }
+    Ok(if row_worst(&rc) >= row_worst(&rd) {
+        rc
+    } else {
+        rd
+    })
+}
+
+/// Folds variant `k`'s result into the row of worst clamps.
+fn merge_worst(row: &mut Option<VariantRow>, result: &ResonanceResult, k: usize) {
+    let clamps = result.clamps.iter().map(|c| VariantClamp {
+        location: c.location,
+        ratio: c.ratio,
+        counted: c.counted,
+        variant: k,
+    });
+    match row {
+        None => {
+            *row = Some(VariantRow {
+                frequency_hz: result.frequency_hz,
+                wind_speed_m_s: result.wind_speed_m_s,
+                clamps: clamps.collect(),
+            })
+        }
+        Some(r) => {
+            for c in clamps {
+                if let Some(w) = r.clamps.iter_mut().find(|w| w.location == c.location) {
+                    if c.ratio > w.ratio {
+                        *w = c;
+                    }
+                }
+            }
+        }
     }
 }
 

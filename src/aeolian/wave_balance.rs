@@ -67,6 +67,9 @@ pub(crate) struct PerMetre<'a> {
     tension_n: f64,
     /// A power-law self-damping as (exponent l, p_c at 1 m): p_c = unit·E^l.
     self_unit: Option<(f64, f64)>,
+    /// The bare span's amplitude, found once (every balance at this
+    /// frequency and tension needs it).
+    bare: std::cell::OnceCell<(f64, BalanceStatus)>,
 }
 
 impl<'a> PerMetre<'a> {
@@ -84,6 +87,7 @@ impl<'a> PerMetre<'a> {
             frequency_hz,
             tension_n,
             self_unit,
+            bare: std::cell::OnceCell::new(),
         }
     }
 
@@ -113,6 +117,10 @@ impl<'a> PerMetre<'a> {
 
     /// The bare span's amplitude: the largest E with p_w(E) = p_c(E).
     fn bare_amplitude(&self) -> (f64, BalanceStatus) {
+        *self.bare.get_or_init(|| self.solve_bare())
+    }
+
+    fn solve_bare(&self) -> (f64, BalanceStatus) {
         let b = solve_balance(
             Loops {
                 lengths_m: &[1.0],
@@ -314,7 +322,37 @@ pub(crate) fn solve_wave_balance(
         flux_per_a2,
         length_m,
         reflection,
+        Detail::Full,
     )
+}
+
+/// The same balance with only what scales the end fields: `incident_m`,
+/// `y_mid_m`, `status` and `y_max_zp_m` (the powers are zero and
+/// `end_mid_ratio` is 1). For the optimiser's many variants of a design,
+/// which need the clamps only.
+pub(crate) fn solve_wave_incident(
+    laws: &PerMetre,
+    convention: WaveConvention,
+    flux_per_a2: f64,
+    length_m: f64,
+    reflection: [f64; 2],
+) -> WaveBalance {
+    solve_with_rule(
+        QUADRATURE,
+        laws,
+        convention,
+        flux_per_a2,
+        length_m,
+        reflection,
+        Detail::Incident,
+    )
+}
+
+/// How much of the balance `finish` computes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Detail {
+    Full,
+    Incident,
 }
 
 fn solve_with_rule(
@@ -324,6 +362,7 @@ fn solve_with_rule(
     flux_per_a2: f64,
     length_m: f64,
     reflection: [f64; 2],
+    detail: Detail,
 ) -> WaveBalance {
     let rho = reflection.map(|r| r.clamp(MIN_REFLECTION, 1.0));
     let spread = rho.map(|r| -r.ln());
@@ -341,7 +380,7 @@ fn solve_with_rule(
         y_mid_m: end_amplitude_m / shape_factor(convention, widest),
     };
     if spread[0] + spread[1] <= UNIFORM_SPREAD {
-        return finish(&envelope_for(bare), spread, length_m, rho);
+        return finish(&envelope_for(bare), spread, length_m, rho, detail);
     }
     // Needed length at end amplitude E_end = Y₀(1 − e^v), v < 0.
     let needed = |v: f64| {
@@ -356,11 +395,17 @@ fn solve_with_rule(
     };
     let start = uniform_estimate(laws, flux_per_a2, length_m, rho, bare);
     match bracket_largest(&needed, length_m, start) {
-        Bracket::AtBare => finish(&envelope_for(bare), spread, length_m, rho),
+        Bracket::AtBare => finish(&envelope_for(bare), spread, length_m, rho, detail),
         Bracket::None => WaveBalance::none(rho),
         Bracket::Between(hi, lo) => {
             let v = refine(&needed, length_m, hi, lo);
-            finish(&envelope_for(bare * (1.0 - v.exp())), spread, length_m, rho)
+            finish(
+                &envelope_for(bare * (1.0 - v.exp())),
+                spread,
+                length_m,
+                rho,
+                detail,
+            )
         }
     }
 }
@@ -500,9 +545,30 @@ fn refine(
     }
 }
 
-/// Every output of the balance for an envelope that fits the span.
-fn finish(env: &Envelope, spread: [f64; 2], length_m: f64, rho: [f64; 2]) -> WaveBalance {
+/// Every output of the balance for an envelope that fits the span (with
+/// `Detail::Incident`, the powers and the mid-span amplitude skipped).
+fn finish(
+    env: &Envelope,
+    spread: [f64; 2],
+    length_m: f64,
+    rho: [f64; 2],
+    detail: Detail,
+) -> WaveBalance {
     let uniform = spread[0] + spread[1] <= UNIFORM_SPREAD;
+    let c_half = 0.5 * env.y_mid_m;
+    let loop_end = env.loop_max_m(spread[0].max(spread[1]));
+    if detail == Detail::Incident {
+        return WaveBalance {
+            status: BalanceStatus::Converged,
+            reflection: rho,
+            y_mid_m: env.y_mid_m,
+            incident_m: rho.map(|r| c_half / r.sqrt()),
+            y_max_zp_m: loop_end,
+            end_mid_ratio: 1.0,
+            wind_w: 0.0,
+            self_damping_w: 0.0,
+        };
+    }
     let (wind_w, self_damping_w, limited) = if uniform {
         let (w, lim) = env.laws.wind_w_m(env.y_mid_m);
         (
@@ -519,8 +585,6 @@ fn finish(env: &Envelope, spread: [f64; 2], length_m: f64, rho: [f64; 2]) -> Wav
         };
         (wa + wb, sa + sb, la || lb)
     };
-    let c_half = 0.5 * env.y_mid_m;
-    let loop_end = env.loop_max_m(spread[0].max(spread[1]));
     WaveBalance {
         status: if limited {
             BalanceStatus::WindLimited
@@ -767,7 +831,15 @@ mod tests {
                 let laws = PerMetre::new(&s, f, TENSION_N);
                 for rho in [[0.9, 0.9], [0.3, 0.95], [1e-6, 0.5]] {
                     let a = solve_wave_balance(&laws, convention, flux(f), LENGTH_M, rho);
-                    let b = solve_with_rule(fine, &laws, convention, flux(f), LENGTH_M, rho);
+                    let b = solve_with_rule(
+                        fine,
+                        &laws,
+                        convention,
+                        flux(f),
+                        LENGTH_M,
+                        rho,
+                        Detail::Full,
+                    );
                     let e = (a.y_max_zp_m - b.y_max_zp_m).abs() / b.y_max_zp_m;
                     assert!(e < 1e-6, "{convention:?} f {f} rho {rho:?}: {e:e}");
                 }

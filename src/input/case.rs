@@ -221,6 +221,9 @@ pub struct WindSpec {
     /// (default) or "energy" (docs/physics.md §7a).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub travelling_wave_convention: Option<WaveConvention>,
+    /// The optimiser's guard band above the band's top, m/s (default 0.5).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub guard_m_s: Option<f64>,
 }
 
 /// How many hours a year the wind blows at each speed (steady, across the line).

@@ -21,6 +21,9 @@ pub(crate) fn resolve_damper(v: &DamperRef, path: &str, p: &mut Resolver) -> Opt
     let (data, label) = match v {
         DamperRef::Id(id) => {
             let cat = Catalogue::get();
+            if let Some(split) = mass_split_by_id(id, path, p) {
+                return split;
+            }
             match cat.damper(id) {
                 Some(d) => (d, format!("damper \"{id}\"")),
                 None => {
@@ -38,6 +41,34 @@ pub(crate) fn resolve_damper(v: &DamperRef, path: &str, p: &mut Resolver) -> Opt
         DamperRef::Data(d) => (&**d, or_root(path, "damper").to_string()),
     };
     resolve_damper_data(data, path, &label, p)
+}
+
+/// Counterweights a mass split's id may name, kg.
+const SPLIT_MASS_RANGE_KG: [f64; 2] = [0.05, 50.0];
+
+/// A mass split quoted by the id the optimiser gave it ("thesis-4r/cw-1.25-0.80",
+/// `Damper::split_id`): its base model with those counterweights. None when
+/// `id` is not a split's; Some(None) when it is one that cannot be built.
+fn mass_split_by_id(id: &str, path: &str, p: &mut Resolver) -> Option<Option<Damper>> {
+    let (base_id, masses_kg) = Damper::parse_split_id(id)?;
+    let field = or_root(path, "damper");
+    if Catalogue::get().damper(base_id).is_none() {
+        p.push(
+            field,
+            format!("mass split \"{id}\": unknown base damper id \"{base_id}\""),
+        );
+        return Some(None);
+    }
+    let [lo, hi] = SPLIT_MASS_RANGE_KG;
+    if masses_kg.iter().any(|m| !(lo..=hi).contains(m)) {
+        p.push(
+            field,
+            format!("mass split \"{id}\": counterweights must lie in [{lo}, {hi}] kg"),
+        );
+        return Some(None);
+    }
+    let base = resolve_damper(&DamperRef::Id(base_id.to_string()), path, p);
+    Some(base.map(|b| b.with_counterweights_kg(masses_kg)))
 }
 
 fn resolve_damper_data(

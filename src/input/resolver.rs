@@ -118,6 +118,19 @@ impl Resolver {
         }
     }
 
+    /// lo ≤ v ≤ hi.
+    pub(crate) fn in_closed(&mut self, path: &str, v: f64, lo: f64, hi: f64) -> bool {
+        if !self.finite(path, v) {
+            return false;
+        }
+        if v >= lo && v <= hi {
+            true
+        } else {
+            self.push(path, format!("must lie in [{lo}, {hi}], got {v}"));
+            false
+        }
+    }
+
     /// lo ≤ v < hi.
     pub(crate) fn half_open(&mut self, path: &str, v: f64, lo: f64, hi: f64) -> bool {
         if !self.finite(path, v) {

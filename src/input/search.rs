@@ -13,14 +13,18 @@ use super::resolver::Resolver;
 use super::settings::{resolve_self_damping, SelfDampingInput};
 use crate::aeolian::settings::AeolianSettings;
 use crate::aeolian::travelling::band_grid;
+use crate::catalogue::Catalogue;
 use crate::model::standards::{
+    tb273_h_over_w_category_2_m, MASS_STEP_KG, PLACEMENT_STEP_M, PLACEMENT_TOLERANCE_M,
     SEARCH_BAND_POINTS, SEARCH_ITERATIONS, SEARCH_MARGIN, SEARCH_MAX_PER_END, SEARCH_PARTICLES,
-    SEARCH_SEED,
+    SEARCH_SEED, STANDARD_GRAVITY_M_S2, TENSION_BAND_RTS_PERCENT, WIND_GUARD_M_S,
 };
 use crate::model::Damper;
 use crate::optimise::default_distance_m;
+use crate::optimise::install::Installation;
 use crate::optimise::objective::ScenarioModel;
-use crate::optimise::spec::{Candidates, Orientation, SearchSpec};
+use crate::optimise::robust::Robustness;
+use crate::optimise::spec::{Candidates, Orientation, SearchSpec, Tb273Tension};
 use serde::{Deserialize, Serialize};
 
 /// Most scenarios one optimisation may ask for (the product of the lists).
@@ -41,12 +45,20 @@ pub(crate) struct SearchInput {
     pub scenarios: Option<ScenarioInput>,
     pub margin: Option<f64>,
     pub seed: Option<u64>,
-    /// Particles and iterations of the global search (defaults 24 and 25).
+    /// Particles and iterations of the global search (defaults 24 and 15).
     pub particles: Option<usize>,
     pub iterations: Option<usize>,
     /// Cross-check reported designs on the modal model and the harmonic
     /// balance (default true).
     pub verify: Option<bool>,
+    /// Every damper anywhere within ± this of its distance, m (default 0.05).
+    pub placement_tolerance_m: Option<f64>,
+    /// Each scenario's tension anywhere within ± this, % RTS (default 1.5).
+    pub tension_band_rts_percent: Option<f64>,
+    /// Distances printed to this step, m (default 0.01).
+    pub placement_step_m: Option<f64>,
+    /// Mass-split counterweights printed to this step, kg (default 0.05).
+    pub mass_step_kg: Option<f64>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -134,6 +146,8 @@ pub(crate) fn resolve_search(
     if !(1..=1000).contains(&iterations) {
         p.push("search.iterations", "must lie in 1..=1000");
     }
+    let robustness = robustness(&input, case, resolved, p);
+    let installation = installation(&input, p);
     let plans = scenario_plans(&input.scenarios.clone().unwrap_or_default(), resolved, p);
     if p.error_count() != before {
         return Ok(None);
@@ -149,6 +163,7 @@ pub(crate) fn resolve_search(
     }
     let distance_m =
         given_distance_m.unwrap_or_else(|| default_distance(resolved, &candidates, &scenarios, p));
+    let other_models = other_models(&candidates, p);
     Ok(Some(ResolvedSearch {
         spec: SearchSpec {
             max_per_end,
@@ -162,9 +177,118 @@ pub(crate) fn resolve_search(
             particles,
             iterations,
             verify: input.verify.unwrap_or(true),
+            robustness,
+            installation,
+            other_models,
+            tb273: tb273_tension(resolved, p),
         },
         scenarios,
     }))
+}
+
+/// What varies in the field (the optimiser's robust objective), each
+/// default written back.
+fn robustness(
+    input: &SearchInput,
+    case: &Case,
+    resolved: &ResolvedCase,
+    p: &mut Resolver,
+) -> Robustness {
+    let placement_tolerance_m = input.placement_tolerance_m.unwrap_or_else(|| {
+        p.assume(format!("search.placement_tolerance_m: not given, ±{PLACEMENT_TOLERANCE_M} m assumed (every damper anywhere within it of its distance)"));
+        PLACEMENT_TOLERANCE_M
+    });
+    p.in_closed(
+        "search.placement_tolerance_m",
+        placement_tolerance_m,
+        0.0,
+        0.5,
+    );
+    let band_percent = input.tension_band_rts_percent.unwrap_or_else(|| {
+        p.assume(format!("search.tension_band_rts_percent: not given, ±{TENSION_BAND_RTS_PERCENT} % RTS assumed around each scenario's tension"));
+        TENSION_BAND_RTS_PERCENT
+    });
+    p.in_closed("search.tension_band_rts_percent", band_percent, 0.0, 10.0);
+    let tension_band_n = match resolved.conductor.rts_n {
+        Some(rts) => rts * band_percent / 100.0,
+        None => {
+            // 1.5 % RTS is 7.5 % of a tension at 20 % RTS.
+            let fraction = band_percent / 20.0;
+            p.assume(format!("search.tension_band_rts_percent: the conductor has no RTS; ±{:.1} % of the span's tension assumed (as {band_percent} % RTS is at 20 % RTS)", 100.0 * fraction));
+            fraction * resolved.span.tension_n
+        }
+    };
+    let guard = case.wind.as_ref().and_then(|w| w.guard_m_s);
+    let guard_m_s = guard.unwrap_or_else(|| {
+        p.assume(format!("wind.guard_m_s: not given, {WIND_GUARD_M_S} m/s assumed (the optimiser judges designs up to the band's top plus this; the guard's worst is reported on its own)"));
+        WIND_GUARD_M_S
+    });
+    p.in_closed("wind.guard_m_s", guard_m_s, 0.0, 5.0);
+    Robustness {
+        placement_tolerance_m,
+        tension_band_n,
+        guard_m_s,
+    }
+}
+
+/// How finely the answer is printed, each default written back.
+fn installation(input: &SearchInput, p: &mut Resolver) -> Installation {
+    let placement_step_m = input.placement_step_m.unwrap_or_else(|| {
+        p.assume(format!("search.placement_step_m: not given, {PLACEMENT_STEP_M} m assumed (distances rounded to it, from the centre of the suspension clamp to the centre of the damper clamp)"));
+        PLACEMENT_STEP_M
+    });
+    p.in_closed("search.placement_step_m", placement_step_m, 0.001, 0.1);
+    let mass_step_kg = input.mass_step_kg.unwrap_or(MASS_STEP_KG);
+    if input.mass_step_kg.is_none()
+        && input
+            .dampers
+            .as_ref()
+            .is_some_and(|d| matches!(d, DamperChoiceInput::Split { .. }))
+    {
+        p.assume(format!("search.mass_step_kg: not given, {MASS_STEP_KG} kg assumed (counterweights rounded to it)"));
+    }
+    p.in_closed("search.mass_step_kg", mass_step_kg, 0.001, 1.0);
+    Installation {
+        placement_step_m,
+        mass_step_kg,
+    }
+}
+
+/// Catalogue dampers the search did not try (not a candidate, not the
+/// mass split's base): the alternatives of a `not_protected` verdict.
+fn other_models(candidates: &Candidates, p: &mut Resolver) -> Vec<Damper> {
+    let tried: Vec<String> = candidates.dampers().filter_map(|d| d.id.clone()).collect();
+    let cat = Catalogue::get();
+    cat.damper_ids()
+        .into_iter()
+        .filter(|id| !tried.iter().any(|t| t == id))
+        .filter_map(|id| {
+            let (d, _) = p
+                .deferring(|p| resolve_damper(&DamperRef::Id(id.to_string()), "search.dampers", p));
+            d
+        })
+        .collect()
+}
+
+/// The tension CIGRE TB 273 accepts for the span undamped (terrain category
+/// 2), when the conductor's diameter is known.
+fn tb273_tension(resolved: &ResolvedCase, p: &mut Resolver) -> Option<Tb273Tension> {
+    let c = &resolved.span.conductor;
+    let d = c.diameter_m?;
+    let ld_m = resolved.span.length_m * d / c.mass_kg_m;
+    let h_over_w_m = tb273_h_over_w_category_2_m(ld_m);
+    let tension_n = h_over_w_m * c.mass_kg_m * STANDARD_GRAVITY_M_S2;
+    let rts = resolved.conductor.rts_n.map_or(String::new(), |r| {
+        format!(", {:.1} % RTS", 100.0 * tension_n / r)
+    });
+    p.assume(format!("CIGRE TB 273 screening: LD/m = {ld_m:.2} m³/kg, terrain category 2 (open, flat): H/w ≤ {h_over_w_m:.0} m, T ≤ {:.1} kN{rts}", tension_n / 1e3));
+    Some(Tb273Tension {
+        tension_n,
+        label: format!(
+            "H/w ≤ {h_over_w_m:.0} m, terrain category 2: {:.1} kN{rts}",
+            tension_n / 1e3
+        ),
+    })
 }
 
 /// Which arm faces the tower: searched (the default) or the heavier

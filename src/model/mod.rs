@@ -68,6 +68,46 @@ pub struct Damper {
     pub arms: [Arm; 2],
 }
 
+/// Separates a mass split's id from its base model's: "thesis-4r/cw-1.25-0.80".
+const SPLIT_MARK: &str = "/cw-";
+
+impl Damper {
+    /// The damper with its counterweights re-massed (a mass split of this
+    /// model), `masses_kg` in the order of `arms`: each counterweight's
+    /// rotary inertia is scaled as a geometrically similar body of the same
+    /// density, J ∝ m·size² ∝ m^(5/3). Named by [`Damper::split_id`] when
+    /// this damper has an id.
+    pub fn with_counterweights_kg(&self, masses_kg: [f64; 2]) -> Damper {
+        let mut d = self.clone();
+        for (arm, m) in d.arms.iter_mut().zip(masses_kg) {
+            if arm.counterweight_kg > 0.0 {
+                arm.inertia_kg_m2 *= (m / arm.counterweight_kg).powf(5.0 / 3.0);
+            }
+            arm.counterweight_kg = m;
+        }
+        d.id = self
+            .id
+            .as_deref()
+            .map(|base| Damper::split_id(base, masses_kg));
+        d
+    }
+
+    /// The id a user quotes for a mass split of `base`: the base id, "/cw-",
+    /// and the counterweight masses in kg (two decimals, arm order).
+    pub fn split_id(base: &str, masses_kg: [f64; 2]) -> String {
+        let base = base.split(SPLIT_MARK).next().unwrap_or(base);
+        format!("{base}{SPLIT_MARK}{:.2}-{:.2}", masses_kg[0], masses_kg[1])
+    }
+
+    /// The base id and masses of a mass split's id, if it is one.
+    pub fn parse_split_id(id: &str) -> Option<(&str, [f64; 2])> {
+        let (base, masses) = id.split_once(SPLIT_MARK)?;
+        let (a, b) = masses.split_once('-')?;
+        let m = [a.parse::<f64>().ok()?, b.parse::<f64>().ok()?];
+        (m.iter().all(|x| x.is_finite() && *x > 0.0)).then_some((base, m))
+    }
+}
+
 /// A damper placed on a span.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlacedDamper {

@@ -66,8 +66,10 @@ pub(crate) const IMPEDANCE_MESSENGER_ELEMENTS: usize = 8;
 /// docs/physics.md §9).
 pub(crate) const REPORT_BAND_POINTS: usize = 120;
 
-/// Frequencies across the band per scenario while the optimiser searches.
-pub(crate) const SEARCH_BAND_POINTS: usize = 48;
+/// Frequencies across the band per scenario while the optimiser searches
+/// (every local maximum refined between its neighbours, so a peak narrower
+/// than the spacing is found, not skipped).
+pub(crate) const SEARCH_BAND_POINTS: usize = 32;
 
 /// Governing frequencies of the judge (local maxima of the worst ratio,
 /// largest first) at which the harmonic balance checks a design
@@ -100,10 +102,34 @@ pub(crate) const DEFAULT_MODE_COUNT: usize = 10;
 pub(crate) const SEARCH_MAX_PER_END: usize = 3;
 pub(crate) const SEARCH_MARGIN: f64 = 0.1;
 pub(crate) const SEARCH_PARTICLES: usize = 24;
-pub(crate) const SEARCH_ITERATIONS: usize = 25;
+pub(crate) const SEARCH_ITERATIONS: usize = 15;
 pub(crate) const SEARCH_SEED: u64 = 1;
 
 /// A damper impedance curve's default band and frequency count.
 pub(crate) const IMPEDANCE_FROM_HZ: f64 = 5.0;
 pub(crate) const IMPEDANCE_TO_HZ: f64 = 100.0;
 pub(crate) const IMPEDANCE_POINTS: usize = 200;
+
+/// Every damper anywhere within ± this of its printed distance, m: the
+/// optimiser's default placement tolerance (installers place to a few cm).
+pub(crate) const PLACEMENT_TOLERANCE_M: f64 = 0.05;
+
+/// Each scenario's tension anywhere within ± this, % RTS (default).
+pub(crate) const TENSION_BAND_RTS_PERCENT: f64 = 1.5;
+
+/// The wind band's top raised by this for the optimiser, m/s (default).
+pub(crate) const WIND_GUARD_M_S: f64 = 0.5;
+
+/// Distances printed to this step, m (default).
+pub(crate) const PLACEMENT_STEP_M: f64 = 0.01;
+
+/// Counterweights of a mass split printed to this step, kg (default).
+pub(crate) const MASS_STEP_KG: f64 = 0.05;
+
+/// CIGRE TB 273's largest catenary parameter H/w (m) for a single
+/// conductor undamped at span parameter LD/m (m³/kg), terrain category 2
+/// (open, flat, no obstruction): H/w = 2780/(LD/m)^0.12 (docs/physics.md
+/// §10; the other categories' constants are not verified here).
+pub(crate) fn tb273_h_over_w_category_2_m(span_parameter_m3_kg: f64) -> f64 {
+    2780.0 / span_parameter_m3_kg.powf(0.12)
+}

@@ -41,6 +41,7 @@ pub fn baselines(
         distance_m,
         damper: damper.clone(),
         outer_arm: outer,
+        base: None,
     };
     let mut list = Vec::new();
     if let Some(b) = equal_effectiveness_distance_m(span, strouhal, speed_m_s) {

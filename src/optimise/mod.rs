@@ -1,19 +1,24 @@
 //! Damper placement optimiser: for every damper count per end, the design
 //! (positions, masses or models, orientation) with the lowest worst strain
-//! ratio over the band, every scenario and every counted clamp; then the
-//! recommendation — the fewest dampers meeting 1 − margin — beside the rules
-//! of thumb scored on the same model. Search on the judge (the travelling-wave
-//! model, docs/physics.md §7a); every reported design also carries its ratio
-//! on the modal model (7b) and on the harmonic balance at the judge's
-//! governing frequencies (7c), and is judged on the worse of 7a and 7c when
-//! 7c is more than 5 % above (docs/physics.md §10).
+//! ratio on the robust objective (`robust`: placement tolerance, tension
+//! band, wind guard, on the judge, docs/physics.md §10), rounded as it will
+//! be installed (`install`) and judged again; then the verdict — the fewest
+//! dampers meeting 1 − margin, or `not_protected` with the best found and
+//! what would change it, each evaluated — beside the rules of thumb scored
+//! the same way. The recommended design is cross-checked on the modal model
+//! (7b) and the harmonic balance (7c) and judged on 7c where it is more than
+//! 5 % above the judge.
 
 pub mod baselines;
 pub mod control;
+pub mod install;
 pub mod objective;
+pub mod robust;
 pub mod search;
 pub mod space;
 pub mod spec;
+
+mod alternatives;
 
 use crate::fem::mesh::MeshSpec;
 use crate::fem::waves::loop_length_m;
@@ -21,20 +26,32 @@ use crate::model::standards::REPORT_BAND_POINTS;
 use crate::model::{Damper, End, Span};
 use baselines::{baselines, per_end, BaselineDesign};
 use control::Progress;
+use install::{Facing, NamedDamper};
+pub use objective::Resolution;
 use objective::{EvalError, Objective, ScenarioModel};
 use rayon::prelude::*;
+use robust::WorstCase;
 use serde::Serialize;
 use space::{DesignSpace, Slot};
 use spec::{Candidates, SearchSpec};
 
-/// Trust-region SLP iterations from each starting design.
-const SLP_ITERATIONS: usize = 12;
+/// Trust-region SLP iterations from each starting design, on the robust objective.
+const SLP_ITERATIONS: usize = 8;
 
-/// Runners-up of the swarm kept per count, in case the harmonic balance
-/// flags the leader.
-const ALTERNATES: usize = 2;
+/// Starting designs the robust refinement runs from, per count: the best on
+/// the robust objective among the swarm's leader, its runners-up and the
+/// rules of thumb with that count.
+const ROBUST_STARTS: usize = 1;
 
-/// The damper of an entry: a catalogue id, or the whole damper (a mass split).
+/// Runners-up of the swarm kept per count, as robust starts.
+const ALTERNATES: usize = 3;
+
+/// Above this ratio of 7c to 7a a design is flagged and judged on 7c
+/// (docs/physics.md §7c).
+const HARMONIC_FLAG_RATIO: f64 = 1.05;
+
+/// The damper of an entry: a catalogue id (or a named mass split's id), or
+/// the whole damper when the request gave it inline without an id.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum DamperModel {
@@ -42,35 +59,54 @@ pub enum DamperModel {
     Custom(Damper),
 }
 
-/// A damper as a case entry (docs/interfaces.md "optimisation request/result"),
-/// ready to paste into a case.
+/// A damper as it is installed and as a case entry, ready to paste into a
+/// case. `distance_m` is from the centre of the suspension clamp to the
+/// centre of the damper clamp, rounded to the placement step.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct DamperEntry {
     pub damper: DamperModel,
     pub end: End,
     pub distance_m: f64,
+    /// The arm toward the tower, by name.
     pub outer_arm: String,
+    pub orientation: Facing,
 }
 
-/// Above this ratio of 7c to 7a a design is flagged and judged on 7c
-/// (docs/physics.md §7c, issue 9).
-const HARMONIC_FLAG_RATIO: f64 = 1.05;
+impl DamperEntry {
+    /// "thesis-4r, end A, 0.57 m, heavier counterweight toward the tower".
+    pub fn line(&self) -> String {
+        let model = match &self.damper {
+            DamperModel::Catalogue(id) => id.clone(),
+            DamperModel::Custom(_) => "damper given inline".to_string(),
+        };
+        format!(
+            "{model}, end {:?}, {:.2} m, {}",
+            self.end,
+            self.distance_m,
+            self.orientation.words()
+        )
+    }
+}
 
 /// A design's worst ratio in each response model (docs/physics.md §7).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ModelRatios {
-    /// The judge, at the report's frequency resolution.
+    /// The judge on the robust objective, at the report's frequency resolution.
     pub travelling_wave: f64,
-    /// Damped modes of the whole span (with `search.verify`).
+    /// The judge on the design as printed: scenario tensions, band as asked.
+    pub nominal: f64,
+    /// Damped modes of the whole span, as printed (with `search.verify`).
     pub modal: Option<f64>,
-    /// The harmonic balance at the judge's governing frequencies (with `search.verify`).
+    /// The harmonic balance at the judge's governing frequencies, as printed
+    /// (with `search.verify`).
     pub harmonic_balance: Option<f64>,
-    /// 7c is more than 5 % above 7a: the design is judged on 7c.
+    /// 7c is more than 5 % above the judge as printed: the design is judged
+    /// on the worse of its robust ratio and 7c.
     pub harmonic_above_judge: bool,
 }
 
 impl ModelRatios {
-    /// The ratio the design is judged on: 7a, or 7c where it flags 7a.
+    /// The ratio the design is judged on: the robust judge, or 7c where it flags the judge.
     pub fn judged(&self) -> f64 {
         match self.harmonic_balance {
             Some(h) if self.harmonic_above_judge => h.max(self.travelling_wave),
@@ -79,42 +115,77 @@ impl ModelRatios {
     }
 }
 
+/// One design as the answer prints it: installable, with its robust worst.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct CountResult {
+pub struct Design {
     pub per_end: [usize; 2],
     pub dampers: Vec<DamperEntry>,
     /// The judged worst ratio (`ratios.judged()`).
     pub worst_ratio: f64,
+    /// Where and when the robust worst is.
+    pub worst: Option<WorstCase>,
+    /// The worst inside the wind guard (above the band's top).
+    pub guard_worst: Option<WorstCase>,
+    /// The worst sits in the guard or within 2 % of a band edge.
+    pub near_band_edge: bool,
+    /// Meets 1 − margin on the judged ratio.
+    pub meets_margin: bool,
     pub ratios: ModelRatios,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct BaselineResult {
     pub name: String,
-    pub per_end: [usize; 2],
-    pub dampers: Vec<DamperEntry>,
-    /// The judged worst ratio (`ratios.judged()`).
-    pub worst_ratio: f64,
-    pub ratios: ModelRatios,
+    #[serde(flatten)]
+    pub design: Design,
 }
 
+/// What a design is judged to do.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Verdict {
+    /// The fewest dampers that meet the limit with the margin on the robust objective.
+    Recommended,
+    /// No design searched meets it: `best` is the best found, `alternatives` what would change it.
+    NotProtected,
+}
+
+/// A change that might protect the span, evaluated.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Recommended {
-    pub per_end: [usize; 2],
-    pub dampers: Vec<DamperEntry>,
-    /// The judged worst ratio: 7a, or 7c where it flags 7a.
-    pub worst_ratio: f64,
-    pub ratios: ModelRatios,
-    /// Whether it meets 1 − margin; false means no count searched did, and
-    /// this is the best found.
-    pub meets_margin: bool,
+pub struct Alternative {
+    /// What changes, in words.
+    pub change: String,
+    #[serde(flatten)]
+    pub design: Design,
+}
+
+/// The robust objective and the rounding, as the search used them.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct RobustnessOut {
+    pub placement_tolerance_m: f64,
+    pub tension_band_n: f64,
+    pub guard_m_s: f64,
+    pub placement_step_m: f64,
+    pub mass_step_kg: f64,
+    /// Placement variants judged per end for the largest count, as reported:
+    /// the centre and the corners of the box.
+    pub placement_variants: usize,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct OptimisationResult {
-    pub recommended: Option<Recommended>,
-    pub by_count: Vec<CountResult>,
+    pub verdict: Verdict,
+    /// The recommended design (`verdict` = recommended), else null.
+    pub recommended: Option<Design>,
+    /// The best design found: the recommended one, or the best of every count.
+    pub best: Design,
+    /// With `not_protected`: each change that might protect the span, evaluated.
+    pub alternatives: Vec<Alternative>,
+    pub by_count: Vec<Design>,
     pub baselines: Vec<BaselineResult>,
+    /// Every mass split the answer names, by the id to quote in a case.
+    pub designs: Vec<NamedDamper>,
+    pub robustness: RobustnessOut,
     pub scenarios: Vec<String>,
     pub margin: f64,
     pub distance_m: [f64; 2],
@@ -163,11 +234,20 @@ fn entries(slots: &[Slot]) -> Vec<DamperEntry> {
             end: s.end,
             distance_m: s.distance_m,
             outer_arm: s.damper.arms[s.outer_arm].name.clone(),
+            orientation: Facing::of(&s.damper, s.outer_arm),
         })
         .collect()
 }
 
-/// Runs the optimisation. Stops with `EvalError::Cancelled` when the token is set.
+/// A searched design, rounded and judged at the report's resolution.
+#[derive(Debug, Clone)]
+struct Judged {
+    slots: Vec<Slot>,
+    design: Design,
+}
+
+/// Runs the optimisation. Stops with `EvalError::Cancelled` when the token
+/// is set (the best verified design so far is in the last progress report).
 pub fn optimise(
     problem: Problem,
     cancel: &control::CancelToken,
@@ -181,43 +261,75 @@ pub fn optimise(
     } = problem;
     let scenario_labels: Vec<String> = scenarios.iter().map(|s| s.label.clone()).collect();
     let rules = rules_of_thumb(&span, &spec, &scenarios[0]);
-    let objective = Objective::new(span, scenarios, mesh, cancel, on_progress);
-    let mut notes = Vec::new();
-    let found = search_every_count(&objective, &spec, &rules, &mut notes)?;
-
-    // Report: each count's design and the rules of thumb, on the judge at
-    // report resolution and, if asked, the cross-checks.
-    objective.begin_stage(0.8, 0.2, 1);
+    let objective = Objective::new(
+        span.clone(),
+        scenarios.clone(),
+        mesh.clone(),
+        spec.robustness,
+        cancel,
+        on_progress,
+    );
     let target = 1.0 - spec.margin;
-    // Designs in parallel as well as their scenarios: the cross-checks are
-    // most of the report's cost, and 3 scenarios alone leave a core idle.
-    let by_count = found
-        .par_iter()
-        .map(|(space, candidates)| report_count(&objective, &spec, space, candidates, target))
-        .collect::<Result<Vec<_>, _>>()?;
-    let baseline_results = rules
+    let mut notes = Vec::new();
+    let by_count = search_every_count(&objective, &spec, &rules, target, &mut notes)?;
+
+    objective.begin_stage(
+        "verification of the rules of thumb",
+        0.75,
+        0.05,
+        rules.len() as u64,
+    );
+    let baselines = rules
         .par_iter()
         .map(|rule| {
-            let ratios = score(&objective, spec.verify, &rule.slots)?;
+            let judged = judge_design(&objective, &spec, &rule.slots, target, false)?;
             Ok(BaselineResult {
                 name: rule.name.clone(),
-                per_end: per_end(&rule.slots),
-                dampers: entries(&rule.slots),
-                worst_ratio: ratios.judged(),
-                ratios,
+                design: judged.design,
             })
         })
         .collect::<Result<Vec<_>, EvalError>>()?;
-    let recommended = recommend(&by_count, target);
-    on_progress(Progress {
-        fraction: 1.0,
-        evaluations: objective.evaluations(),
-        best_ratio: recommended.as_ref().map(|r| r.worst_ratio),
-    });
+
+    objective.begin_stage("verification of the recommendation", 0.8, 0.05, 1);
+    let (verdict, chosen) = choose(&objective, &spec, &by_count, target)?;
+    let alternatives = match verdict {
+        Verdict::Recommended => Vec::new(),
+        Verdict::NotProtected => {
+            objective.begin_stage("alternatives", 0.85, 0.14, 1);
+            let largest = by_count.last().unwrap_or(&chosen);
+            alternatives::evaluate(&objective, &spec, largest, &chosen, target)?
+        }
+    };
+    let best = chosen.design.clone();
+    let mut designs = Vec::new();
+    for slots in by_count
+        .iter()
+        .map(|j| &j.slots)
+        .chain(std::iter::once(&chosen.slots))
+    {
+        collect_named(slots, &mut designs);
+    }
     Ok(OptimisationResult {
-        recommended,
-        by_count,
-        baselines: baseline_results,
+        verdict,
+        recommended: (verdict == Verdict::Recommended).then(|| best.clone()),
+        best,
+        alternatives,
+        by_count: by_count.into_iter().map(|j| j.design).collect(),
+        baselines,
+        designs,
+        robustness: RobustnessOut {
+            placement_tolerance_m: spec.robustness.placement_tolerance_m,
+            tension_band_n: spec.robustness.tension_band_n,
+            guard_m_s: spec.robustness.guard_m_s,
+            placement_step_m: spec.installation.placement_step_m,
+            mass_step_kg: spec.installation.mass_step_kg,
+            placement_variants: robust::placement_offsets(
+                spec.max_per_end,
+                spec.robustness.placement_tolerance_m,
+                robust::Sampling::Full,
+            )
+            .len(),
+        },
         scenarios: scenario_labels,
         margin: spec.margin,
         distance_m: spec.distance_m,
@@ -228,10 +340,61 @@ pub fn optimise(
     })
 }
 
+/// A mirrored design of the first candidate model at `distances_m` from each
+/// clamp (heavier counterweight toward the tower), on the robust objective
+/// at `resolution`: the worst and where it is. For scans that check the
+/// search (tests/optimiser) and for what-if questions.
+pub fn judge_mirrored(
+    problem: &Problem,
+    distances_m: &[f64],
+    resolution: Resolution,
+) -> Result<(f64, Option<WorstCase>), EvalError> {
+    let damper = problem
+        .spec
+        .candidates
+        .dampers()
+        .next()
+        .ok_or_else(|| EvalError::Search("no candidate damper".into()))?;
+    let outer_arm = crate::model::placement::heavier_arm(damper);
+    let slots: Vec<Slot> = [End::A, End::B]
+        .iter()
+        .flat_map(|&end| {
+            distances_m.iter().map(move |&distance_m| Slot {
+                end,
+                distance_m,
+                damper: damper.clone(),
+                outer_arm,
+                base: None,
+            })
+        })
+        .collect();
+    let cancel = control::CancelToken::new();
+    let objective = Objective::new(
+        problem.span.clone(),
+        problem.scenarios.clone(),
+        problem.mesh.clone(),
+        problem.spec.robustness,
+        &cancel,
+        &|_| {},
+    );
+    let r = objective.robust(&slots, resolution)?;
+    Ok((r.worst, r.at))
+}
+
+/// Every mass split among `slots`, once each.
+fn collect_named(slots: &[Slot], into: &mut Vec<NamedDamper>) {
+    for s in slots {
+        if let Some(named) = s.base.as_ref().and_then(|b| NamedDamper::of(&s.damper, b)) {
+            if !into.iter().any(|n| n.id == named.id) {
+                into.push(named);
+            }
+        }
+    }
+}
+
 /// The rules of thumb with the first candidate, at the first scenario's
 /// tension and wind.
 fn rules_of_thumb(span: &Span, spec: &SearchSpec, base: &ScenarioModel) -> Vec<BaselineDesign> {
-    // The first candidate model, or the mass split's base.
     spec.candidates
         .dampers()
         .next()
@@ -243,17 +406,17 @@ fn rules_of_thumb(span: &Span, spec: &SearchSpec, base: &ScenarioModel) -> Vec<B
         .unwrap_or_default()
 }
 
-/// Every count 0 (bare) ..= max per end that fits: its design space and its
-/// refined designs, best first on the judge, then the swarm's runners-up.
-#[allow(clippy::type_complexity)]
+/// Every count 0 (bare) ..= max per end that fits: its best design, rounded
+/// and judged at report resolution.
 fn search_every_count(
     objective: &Objective,
     spec: &SearchSpec,
     rules: &[BaselineDesign],
+    target: f64,
     notes: &mut Vec<String>,
-) -> Result<Vec<(DesignSpace, Vec<Vec<Slot>>)>, EvalError> {
+) -> Result<Vec<Judged>, EvalError> {
     let counts: Vec<usize> = (0..=spec.max_per_end).collect();
-    let share = 0.8 / counts.len() as f64;
+    let share = 0.75 / counts.len() as f64;
     let mut found = Vec::new();
     for (i, &n) in counts.iter().enumerate() {
         let space = DesignSpace::new(spec, [n, n]);
@@ -264,29 +427,82 @@ fn search_every_count(
             ));
             continue;
         }
-        let d = space.dimension() as u64;
-        let planned = (spec.particles as u64) * (spec.iterations as u64 + 1)
-            + SLP_ITERATIONS as u64 * (d + 2) * 2;
-        objective.begin_stage(i as f64 * share, share, planned);
-        if n == 0 {
-            found.push((space, vec![Vec::new()]));
-            continue;
-        }
-        let slots = search_count(objective, spec, &space, n, rules)?;
-        found.push((space, slots));
+        objective.begin_stage(
+            &format!("search {n} per end"),
+            i as f64 * share,
+            share,
+            planned_evaluations(spec, &space),
+        );
+        let slots = if n == 0 {
+            Vec::new()
+        } else {
+            let grown = found
+                .last()
+                .map_or_else(Vec::new, |j: &Judged| grown_starts(spec, &j.slots));
+            search_count(objective, spec, &space, rules, &grown)?
+        };
+        let judged = install_and_judge(objective, spec, &space, &slots, target)?;
+        objective.verified(best_so_far(&judged.design));
+        found.push(judged);
     }
     Ok(found)
 }
 
-/// One count: a swarm, then SLP refinement from its leader and from each
-/// rule of thumb with this count (so the result is never worse than them).
+/// Places across the distance range where a grown design tries its new damper.
+const GROWN_PLACES: usize = 5;
+
+/// The previous count's best design with one more damper per end, at
+/// `GROWN_PLACES` distances spread over the range that keep the spacing:
+/// starts for the next count that are never worse by construction where
+/// the new damper does little.
+fn grown_starts(spec: &SearchSpec, previous: &[Slot]) -> Vec<Vec<Slot>> {
+    let [lo, hi] = spec.distance_m;
+    let Some(model) = previous.first().or(None) else {
+        return Vec::new();
+    };
+    (0..GROWN_PLACES)
+        .map(|k| lo + (hi - lo) * (k as f64 + 0.5) / GROWN_PLACES as f64)
+        .filter(|d| {
+            previous
+                .iter()
+                .all(|s| (s.distance_m - d).abs() >= spec.min_spacing_m)
+        })
+        .map(|d| {
+            let mut slots = previous.to_vec();
+            for end in [End::A, End::B] {
+                slots.push(Slot {
+                    end,
+                    distance_m: d,
+                    ..model.clone()
+                });
+            }
+            slots
+        })
+        .collect()
+}
+
+/// Evaluations one count's search plans: the swarm, then the robust
+/// refinements (each robust evaluation counted once).
+fn planned_evaluations(spec: &SearchSpec, space: &DesignSpace) -> u64 {
+    let d = space.dimension() as u64;
+    (spec.particles as u64) * (spec.iterations as u64 + 1)
+        + (ALTERNATES as u64 + 4)
+        + ROBUST_STARTS as u64 * SLP_ITERATIONS as u64 * (d + 2)
+}
+
+/// One count: a swarm on the nominal design (cheap, global: where the
+/// basins are), then the robust objective on its leader, runners-up and
+/// the rules of thumb with this count, and trust-region SLP on the robust
+/// objective from the best of them (so the result is never worse than a
+/// rule of thumb on the robust objective).
 fn search_count(
     objective: &Objective,
     spec: &SearchSpec,
     space: &DesignSpace,
-    n: usize,
     rules: &[BaselineDesign],
-) -> Result<Vec<Vec<Slot>>, EvalError> {
+    grown: &[Vec<Slot>],
+) -> Result<Vec<Slot>, EvalError> {
+    let n = space.per_end[0];
     let swarm = search::global_search(
         objective,
         space,
@@ -295,88 +511,166 @@ fn search_count(
         spec.iterations,
         ALTERNATES,
     )?;
-    let mut designs = vec![search::refine(
-        objective,
-        space,
-        &swarm[0].0,
-        SLP_ITERATIONS,
-    )?];
-    for rule in rules.iter().filter(|r| per_end(&r.slots) == [n, n]) {
-        designs.push(search::refine(
-            objective,
-            space,
-            &space.encode(&rule.slots),
-            SLP_ITERATIONS,
-        )?);
-    }
-    designs.sort_by(|a, b| a.1.worst.total_cmp(&b.1.worst));
-    let mut slots: Vec<Vec<Slot>> = designs.iter().map(|(x, _)| space.decode(x)).collect();
-    // Distinct runners-up of the swarm, kept unrefined in case the
-    // harmonic balance flags the leader.
-    slots.extend(swarm.iter().skip(1).map(|(x, _)| space.decode(x)));
-    Ok(slots)
+    let mut starts: Vec<Vec<f64>> = swarm.into_iter().map(|(x, _)| x).collect();
+    starts.extend(
+        rules
+            .iter()
+            .filter(|r| per_end(&r.slots) == space.per_end)
+            .map(|r| &r.slots)
+            .chain(grown.iter().filter(|g| per_end(g) == space.per_end))
+            .map(|slots| space.encode(slots)),
+    );
+    let scored = starts
+        .par_iter()
+        .map(|x| {
+            Ok((
+                x.clone(),
+                objective.evaluate_robust(&space.decode(x))?.worst,
+            ))
+        })
+        .collect::<Result<Vec<_>, EvalError>>()?;
+    let mut scored = scored;
+    scored.sort_by(|a, b| a.1.total_cmp(&b.1));
+    let refined = scored
+        .iter()
+        .take(ROBUST_STARTS)
+        .map(|(x, _)| search::refine(objective, space, x, SLP_ITERATIONS))
+        .collect::<Result<Vec<_>, EvalError>>()?;
+    let best = refined
+        .into_iter()
+        .min_by(|a, b| a.1.worst.total_cmp(&b.1.worst))
+        .map(|(x, _)| x)
+        .unwrap_or_else(|| scored[0].0.clone());
+    Ok(space.decode(&best))
 }
 
-/// A design's ratios: the judge at report resolution and, when verifying,
-/// the modal model and the harmonic balance.
-fn score(objective: &Objective, verify: bool, slots: &[Slot]) -> Result<ModelRatios, EvalError> {
-    let (travelling_wave, checks) = objective.report_ratios(slots, REPORT_BAND_POINTS, verify)?;
-    let (modal, harmonic_balance) = (checks.map(|c| c.0), checks.map(|c| c.1));
-    Ok(ModelRatios {
-        travelling_wave,
-        modal,
-        harmonic_balance,
-        harmonic_above_judge: harmonic_balance
-            .is_some_and(|h| h > HARMONIC_FLAG_RATIO * travelling_wave),
-    })
-}
-
-/// The reported design of one count. When the judge says the leader meets
-/// the target but the harmonic balance flags it, the other candidates are
-/// scored too and the best judged one kept: this count could be the
-/// recommendation.
-fn report_count(
+/// The searched design rounded for installation (the best rounding on the
+/// robust objective), then judged at report resolution and reported as
+/// the verified best so far.
+fn install_and_judge(
     objective: &Objective,
     spec: &SearchSpec,
     space: &DesignSpace,
-    candidates: &[Vec<Slot>],
+    slots: &[Slot],
     target: f64,
-) -> Result<CountResult, EvalError> {
-    let mut ratios = score(objective, spec.verify, &candidates[0])?;
-    let mut pick = 0;
-    if ratios.harmonic_above_judge && ratios.travelling_wave <= target && ratios.judged() > target {
-        for (k, c) in candidates.iter().enumerate().skip(1) {
-            let other = score(objective, spec.verify, c)?;
-            if other.judged() < ratios.judged() {
-                (ratios, pick) = (other, k);
-            }
+) -> Result<Judged, EvalError> {
+    let candidates =
+        install::rounded_candidates(slots, &spec.installation, space.mirror, spec.min_spacing_m);
+    let scored = candidates
+        .par_iter()
+        .map(|c| Ok((c, objective.evaluate_robust(c)?.worst)))
+        .collect::<Result<Vec<_>, EvalError>>()?;
+    let rounded = scored
+        .into_iter()
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .unwrap_or((&candidates[0], f64::INFINITY));
+    let polished = polish(objective, spec, space, (rounded.0.clone(), rounded.1))?;
+    judge_design(objective, spec, &polished, target, false)
+}
+
+/// Sweeps of the polish at most.
+const POLISH_SWEEPS: usize = 12;
+
+/// Descent on the printed grid: each searched distance one placement step
+/// either way, the best move taken while it improves the robust objective,
+/// so the answer is a local minimum of what is installed (the continuous
+/// search stops within a trust radius of one; its rounding need not be).
+fn polish(
+    objective: &Objective,
+    spec: &SearchSpec,
+    space: &DesignSpace,
+    (mut slots, mut worst): (Vec<Slot>, f64),
+) -> Result<Vec<Slot>, EvalError> {
+    let step = spec.installation.placement_step_m;
+    let bounds = [
+        (spec.distance_m[0] / step).floor() * step,
+        (spec.distance_m[1] / step).ceil() * step,
+    ];
+    for _ in 0..POLISH_SWEEPS {
+        let moves =
+            install::step_neighbours(&slots, step, space.mirror, spec.min_spacing_m, bounds);
+        let scored = moves
+            .par_iter()
+            .map(|m| Ok((m, objective.evaluate_robust(m)?.worst)))
+            .collect::<Result<Vec<_>, EvalError>>()?;
+        match scored.into_iter().min_by(|a, b| a.1.total_cmp(&b.1)) {
+            Some((m, w)) if w < worst => (slots, worst) = (m.clone(), w),
+            _ => break,
         }
     }
-    Ok(CountResult {
-        per_end: space.per_end,
-        dampers: entries(&candidates[pick]),
-        worst_ratio: ratios.judged(),
-        ratios,
+    Ok(slots)
+}
+
+/// The design as the progress report shows the best verified so far.
+fn best_so_far(design: &Design) -> control::BestSoFar {
+    control::BestSoFar {
+        per_end: design.per_end,
+        dampers: design.dampers.iter().map(DamperEntry::line).collect(),
+        worst_ratio: design.worst_ratio,
+    }
+}
+
+/// A design judged at report resolution on the robust objective and, with
+/// `cross_check` (and `search.verify`), on 7b and 7c as printed.
+fn judge_design(
+    objective: &Objective,
+    spec: &SearchSpec,
+    slots: &[Slot],
+    target: f64,
+    cross_check: bool,
+) -> Result<Judged, EvalError> {
+    let robust = objective.robust(slots, Resolution::Report)?;
+    let (nominal, checks) =
+        objective.report_ratios(slots, REPORT_BAND_POINTS, cross_check && spec.verify)?;
+    let harmonic_balance = checks.map(|c| c.1);
+    let ratios = ModelRatios {
+        travelling_wave: robust.worst,
+        nominal,
+        modal: checks.map(|c| c.0),
+        harmonic_balance,
+        harmonic_above_judge: harmonic_balance.is_some_and(|h| h > HARMONIC_FLAG_RATIO * nominal),
+    };
+    let band = objective.scenarios[0].settings.speed_m_s;
+    let near_band_edge = robust
+        .at
+        .as_ref()
+        .is_some_and(|w| robust::near_band_edge(w, band));
+    let worst_ratio = ratios.judged();
+    Ok(Judged {
+        slots: slots.to_vec(),
+        design: Design {
+            per_end: per_end(slots),
+            dampers: entries(slots),
+            worst_ratio,
+            worst: robust.at,
+            guard_worst: robust.guard,
+            near_band_edge,
+            meets_margin: worst_ratio <= target,
+            ratios,
+        },
     })
 }
 
-/// The fewest dampers meeting the target on the judged ratio, else the
-/// best found (flagged as not meeting the margin).
-fn recommend(by_count: &[CountResult], target: f64) -> Option<Recommended> {
-    let judged = |c: &CountResult| c.worst_ratio;
-    let meeting = by_count.iter().find(|c| judged(c) <= target);
-    match meeting {
-        Some(c) => Some((c, true)),
-        None => by_count
-            .iter()
-            .min_by(|a, b| judged(a).total_cmp(&judged(b)))
-            .map(|c| (c, false)),
+/// The verdict: the fewest dampers whose robust ratio meets the target and
+/// whose cross-checks do not overturn it; else the best found, not protected.
+fn choose(
+    objective: &Objective,
+    spec: &SearchSpec,
+    by_count: &[Judged],
+    target: f64,
+) -> Result<(Verdict, Judged), EvalError> {
+    for j in by_count.iter().filter(|j| j.design.worst_ratio <= target) {
+        let checked = judge_design(objective, spec, &j.slots, target, true)?;
+        if checked.design.meets_margin {
+            return Ok((Verdict::Recommended, checked));
+        }
     }
-    .map(|(c, meets)| Recommended {
-        per_end: c.per_end,
-        dampers: c.dampers.clone(),
-        worst_ratio: judged(c),
-        ratios: c.ratios,
-        meets_margin: meets,
-    })
+    let best = by_count
+        .iter()
+        .min_by(|a, b| a.design.worst_ratio.total_cmp(&b.design.worst_ratio))
+        .ok_or_else(|| EvalError::Search("no damper count fits the distance range".into()))?;
+    Ok((
+        Verdict::NotProtected,
+        judge_design(objective, spec, &best.slots, target, true)?,
+    ))
 }

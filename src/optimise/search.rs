@@ -97,7 +97,8 @@ pub(crate) fn global_search(
     Ok(chosen)
 }
 
-/// Trust-region SLP on the continuous coordinates of the minimax; discrete
+/// Trust-region SLP on the robust objective's minimax over the continuous
+/// coordinates; discrete
 /// coordinates (model, orientation) stay as in `x0`.
 pub(crate) fn refine(
     objective: &Objective,
@@ -107,7 +108,7 @@ pub(crate) fn refine(
 ) -> Result<(Vec<f64>, Evaluation), EvalError> {
     let vars = space.continuous();
     let mut x = x0.to_vec();
-    let mut current = objective.evaluate(&space.decode(&x))?;
+    let mut current = objective.evaluate_robust(&space.decode(&x))?;
     if vars.is_empty() {
         return Ok((x, current));
     }
@@ -124,7 +125,7 @@ pub(crate) fn refine(
                 let mut xp = x.clone();
                 let step = if x[v] + h <= 1.0 { h } else { -h };
                 xp[v] += step;
-                Ok((step, objective.evaluate(&space.decode(&xp))?))
+                Ok((step, objective.evaluate_robust(&space.decode(&xp))?))
             })
             .collect();
         let mut grads: Vec<Vec<f64>> = Vec::with_capacity(vars.len());
@@ -163,7 +164,7 @@ pub(crate) fn refine(
         for (i, &v) in vars.iter().enumerate() {
             trial[v] = (trial[v] + dx[i]).clamp(0.0, 1.0);
         }
-        let eval = objective.evaluate(&space.decode(&trial))?;
+        let eval = objective.evaluate_robust(&space.decode(&trial))?;
         let predicted = current.worst - predicted_worst;
         let actual = current.worst - eval.worst;
         if predicted <= 1e-12 {

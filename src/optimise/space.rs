@@ -13,16 +13,6 @@ use super::spec::{Candidates, Orientation, SearchSpec};
 use crate::model::placement::heavier_arm;
 use crate::model::{Damper, End, PlacedDamper, Span};
 
-/// Rotary inertia of a counterweight rescaled to a new mass: geometrically
-/// similar bodies of one density have J ∝ m·size² ∝ m^(5/3).
-pub(crate) fn scaled_inertia(base_kg: f64, base_inertia_kg_m2: f64, new_kg: f64) -> f64 {
-    if base_kg > 0.0 {
-        base_inertia_kg_m2 * (new_kg / base_kg).powf(5.0 / 3.0)
-    } else {
-        base_inertia_kg_m2
-    }
-}
-
 /// A damper slot as decoded: which model, where, which arm outward.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Slot {
@@ -31,6 +21,8 @@ pub struct Slot {
     pub damper: Damper,
     /// Index of the arm that faces the tower.
     pub outer_arm: usize,
+    /// For a mass split, the catalogue model it re-masses.
+    pub base: Option<Box<Damper>>,
 }
 
 /// The space for `per_end` dampers at each end.
@@ -122,11 +114,16 @@ impl DesignSpace {
                 let distance_m =
                     self.distance_m[0] + rank as f64 * self.spacing_m + c[0].clamp(0.0, 1.0) * room;
                 let (damper, outer_arm) = self.slot_damper(&c[1..]);
+                let base = match &self.candidates {
+                    Candidates::MassSplit { base, .. } => Some(base.clone()),
+                    Candidates::Models(_) => None,
+                };
                 list.push(Slot {
                     end,
                     distance_m,
                     damper,
                     outer_arm,
+                    base,
                 });
             }
             decoded_ends.push(list);
@@ -162,14 +159,15 @@ impl DesignSpace {
                 let r = ratio[0] * (ratio[1] / ratio[0]).powf(c[1].clamp(0.0, 1.0));
                 i = 2;
                 // Outer/inner = r on the base's heavier-outer orientation; set below.
-                let mut d = (**base).clone();
                 let heavy = heavier_arm(base);
                 let (m_out, m_in) = (total * r / (1.0 + r), total / (1.0 + r));
-                for (j, arm) in d.arms.iter_mut().enumerate() {
-                    let m = if j == heavy { m_out } else { m_in };
-                    arm.inertia_kg_m2 = scaled_inertia(arm.counterweight_kg, arm.inertia_kg_m2, m);
-                    arm.counterweight_kg = m;
-                }
+                let masses = if heavy == 0 {
+                    [m_out, m_in]
+                } else {
+                    [m_in, m_out]
+                };
+                // Unrounded: named only once rounded for installation.
+                let mut d = base.with_counterweights_kg(masses);
                 d.id = None;
                 d
             }

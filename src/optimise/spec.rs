@@ -3,6 +3,8 @@
 //! to search. The optimiser's own types; the input layer fills them from a
 //! request (with its defaults and their assumptions).
 
+use super::install::Installation;
+use super::robust::Robustness;
 use crate::model::Damper;
 use serde::{Deserialize, Serialize};
 
@@ -62,7 +64,24 @@ pub struct SearchSpec {
     pub seed: u64,
     pub particles: usize,
     pub iterations: usize,
-    /// Cross-check reported designs on the modal model (7b) and the harmonic
-    /// balance (7c).
+    /// Cross-check the recommended design on the modal model (7b) and the
+    /// harmonic balance (7c).
     pub verify: bool,
+    /// What varies in the field: the robust objective.
+    pub robustness: Robustness,
+    /// How finely the answer is printed (and judged once rounded).
+    pub installation: Installation,
+    /// Catalogue models other than the candidates, tried when no design protects the span.
+    pub other_models: Vec<Damper>,
+    /// The tension CIGRE TB 273 accepts undamped, tried likewise.
+    pub tb273: Option<Tb273Tension>,
+}
+
+/// The tension CIGRE TB 273 accepts for the span undamped (resolved by the
+/// input layer from the span's terrain, diameter and mass).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tb273Tension {
+    pub tension_n: f64,
+    /// How it was found, for the answer: "H/w ≤ 2158 m (category 2): 20.9 kN".
+    pub label: String,
 }

@@ -356,11 +356,7 @@ mod tests {
         let claimed = s.claim("a", 5).unwrap().unwrap();
         assert_eq!((claimed.status, claimed.attempts), (JobStatus::Running, 1));
         assert!(s.claim("a", 6).unwrap().is_none(), "claimed twice");
-        let p = Progress {
-            fraction: 0.5,
-            evaluations: 10,
-            best_ratio: Some(0.8),
-        };
+        let p = Progress::simple(0.5, 10, Some(0.8));
         s.record_progress("a", &p).unwrap();
         assert_eq!(s.get("a").unwrap().unwrap().progress, Some(p));
         let done = Outcome::Succeeded(serde_json::json!({"x": 1}));

@@ -324,7 +324,7 @@ impl ProgressSink {
 
     fn offer(&self, progress: Progress) {
         if let Ok(mut latest) = self.latest.lock() {
-            *latest = Some(progress);
+            *latest = Some(progress.clone());
         }
         // Another thread writing right now: this snapshot is not needed.
         let Ok(mut last) = self.last_write.try_lock() else {
@@ -340,7 +340,7 @@ impl ProgressSink {
     }
 
     fn latest(&self) -> Option<Progress> {
-        self.latest.lock().ok().and_then(|p| *p)
+        self.latest.lock().ok().and_then(|p| p.clone())
     }
 }
 
@@ -371,11 +371,7 @@ mod tests {
                 }
                 let n = v["progress"].as_u64().unwrap_or(0);
                 for i in 0..n {
-                    progress(Progress {
-                        fraction: i as f64 / n as f64,
-                        evaluations: i,
-                        best_ratio: Some(1.0),
-                    });
+                    progress(Progress::simple(i as f64 / n as f64, i, Some(1.0)));
                     std::thread::sleep(Duration::from_micros(300_000 / n));
                 }
                 Ok(serde_json::json!({"done": request}))
@@ -512,7 +508,7 @@ mod tests {
         assert!(running.progress.unwrap().fraction < 1.0);
         let done = wait_for(&jobs, "p", finished).await;
         assert_eq!(done.status, JobStatus::Succeeded);
-        assert_eq!(done.progress.unwrap().fraction, 1.0);
+        assert_eq!(done.progress.as_ref().unwrap().fraction, 1.0);
         assert_eq!(done.progress.unwrap().evaluations, 299);
     }
 

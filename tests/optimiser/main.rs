@@ -7,3 +7,4 @@ mod common;
 
 mod optimiser;
 mod optimiser_constraints;
+mod robust_box;

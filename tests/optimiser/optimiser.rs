@@ -1,12 +1,14 @@
-//! The optimiser (issue 4) on cases whose answers are known independently:
-//! a one-damper, position-only search against brute force on a fine grid of
-//! the same objective; determinism for a seed; never worse than the rules of
-//! thumb; every reported design inside its constraints; cancellation.
+//! The optimiser on cases whose answers are known independently: one and two
+//! dampers per end against scans of the same robust objective (issue 10);
+//! determinism for a seed; never worse than the rules of thumb; every
+//! reported design inside its constraints and installable as printed;
+//! cancellation keeping the best verified design.
 
 use serde_json::{json, Value};
 use std::sync::atomic::{AtomicU64, Ordering};
-use stockbridge::operations;
+use stockbridge::operations::{self, Prepare, PreparedOptimisation};
 use stockbridge::optimise::control::{CancelToken, Progress};
+use stockbridge::optimise::Resolution;
 
 fn case(search: Value) -> Value {
     json!({
@@ -23,70 +25,98 @@ fn run(c: &Value) -> Value {
     serde_json::to_value(out).unwrap()
 }
 
-/// Worst ratio of one damper per end at `d` on the judge with the search's 48 frequencies.
-fn fast_ratio(d: f64) -> f64 {
-    let mut c = case(json!(null));
-    c.as_object_mut().unwrap().remove("search");
-    c["dampers"] = json!([
-        {"damper": "thesis-4r", "end": "A", "distance_m": d, "outer_arm": "left"},
-        {"damper": "thesis-4r", "end": "B", "distance_m": d, "outer_arm": "left"}
-    ]);
-    c["response"] = json!({"model": "travelling_wave", "points": 48});
-    let r = operations::response(&c.to_string()).unwrap();
-    r.response.worst.map_or(0.0, |w| w.ratio)
+/// The optimiser's robust objective as the search sees it, for a mirrored
+/// design at these distances from each clamp.
+fn robust(c: &Value, distances_m: &[f64]) -> f64 {
+    PreparedOptimisation::from_json(&c.to_string())
+        .unwrap()
+        .robust_ratio(distances_m, Resolution::Search)
+        .unwrap()
 }
 
-fn one_damper_search() -> Value {
-    case(json!({
-        "max_per_end": 1, "dampers": ["thesis-4r"], "orientation": "heavier_outer",
-        "distance_m": [0.4, 2.4], "verify": false, "seed": 7
-    }))
-}
-
-#[test]
-fn one_damper_position_matches_brute_force_within_1_cm_and_1_percent() {
-    let out = run(&one_damper_search());
-    let one = out["by_count"]
+/// The distances of the reported design with `n` per end, end A's.
+fn distances_of(out: &Value, n: usize) -> Vec<f64> {
+    let design = out["by_count"]
         .as_array()
         .unwrap()
         .iter()
-        .find(|c| c["per_end"] == json!([1, 1]))
+        .find(|c| c["per_end"] == json!([n, n]))
+        .unwrap();
+    design["dampers"]
+        .as_array()
         .unwrap()
-        .clone();
-    let d_opt = one["dampers"][0]["distance_m"].as_f64().unwrap();
-    // Brute force: 5 mm grid, then 0.5 mm around the best point.
-    let mut best = (f64::MAX, 0.0);
-    for i in 0..=400 {
-        let d = 0.4 + 0.005 * i as f64;
-        let r = fast_ratio(d);
-        if r < best.0 {
-            best = (r, d);
-        }
-    }
-    let centre = best.1;
-    for i in -10..=10 {
-        let d = (centre + 0.0005 * i as f64).clamp(0.4, 2.4);
-        let r = fast_ratio(d);
-        if r < best.0 {
-            best = (r, d);
-        }
-    }
-    let r_opt = fast_ratio(d_opt);
+        .iter()
+        .filter(|d| d["end"] == "A")
+        .map(|d| d["distance_m"].as_f64().unwrap())
+        .collect()
+}
+
+/// Issue 10: never worse than a 1 cm scan of one damper per end, mirrored,
+/// on the same robust objective (the answer is printed to 1 cm, so it lies
+/// on the scan's grid).
+#[test]
+fn one_per_end_is_never_worse_than_a_1_cm_scan() {
+    let c = case(json!({
+        "max_per_end": 1, "dampers": ["thesis-4r"], "orientation": "heavier_outer",
+        "distance_m": [0.4, 2.4], "verify": false, "seed": 7
+    }));
+    let out = run(&c);
+    let d_opt = distances_of(&out, 1);
+    let r_opt = robust(&c, &d_opt);
+    let scan = (0..=200)
+        .map(|i| {
+            let d = 0.4 + 0.01 * i as f64;
+            (robust(&c, &[d]), d)
+        })
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .unwrap();
     println!(
-        "optimiser {d_opt:.4} m ratio {r_opt:.5}; brute force {:.4} m ratio {:.5}",
+        "optimiser {d_opt:?} ratio {r_opt:.5}; 1 cm scan {:.2} m ratio {:.5}",
+        scan.1, scan.0
+    );
+    assert!(
+        r_opt <= scan.0 * (1.0 + SCAN_SLACK),
+        "optimiser {r_opt} worse than the scan's {} at {} m",
+        scan.0,
+        scan.1
+    );
+}
+
+/// Issue 10: never worse than a 5 cm grid of two dampers per end, mirrored,
+/// on the same robust objective.
+#[test]
+fn two_per_end_is_never_worse_than_a_5_cm_grid() {
+    let c = case(json!({
+        "max_per_end": 2, "dampers": ["thesis-4r"], "orientation": "heavier_outer",
+        "distance_m": [0.4, 2.4], "min_spacing_m": 0.5, "verify": false, "seed": 7
+    }));
+    let out = run(&c);
+    let d_opt = distances_of(&out, 2);
+    let r_opt = robust(&c, &d_opt);
+    let mut best = (f64::MAX, [0.0, 0.0]);
+    for i in 0..=40 {
+        for j in (i + 10)..=40 {
+            let d = [0.4 + 0.05 * i as f64, 0.4 + 0.05 * j as f64];
+            let r = robust(&c, &d);
+            if r < best.0 {
+                best = (r, d);
+            }
+        }
+    }
+    println!(
+        "optimiser {d_opt:?} ratio {r_opt:.5}; 5 cm grid {:?} ratio {:.5}",
         best.1, best.0
     );
     assert!(
-        (d_opt - best.1).abs() <= 0.01,
-        "position {d_opt} vs {}",
+        r_opt <= best.0 * (1.0 + SCAN_SLACK),
+        "optimiser {r_opt} worse than the grid's {} at {:?}",
+        best.0,
         best.1
     );
-    assert!(
-        (r_opt - best.0) / best.0 <= 0.01,
-        "ratio {r_opt} vs {}",
-        best.0
-    );
 }
+
+/// How much worse than a scan's best the optimiser may be: none.
+const SCAN_SLACK: f64 = 0.0;
 
 #[test]
 fn same_seed_same_answer() {
@@ -144,15 +174,32 @@ fn mass_split_designs_respect_every_bound() {
             }
         }
         for d in ds {
-            let arms = d["damper"]["arms"].as_array().unwrap();
-            let m: Vec<f64> = arms
+            let id = d["damper"].as_str().unwrap();
+            let named = out["designs"]
+                .as_array()
+                .unwrap()
                 .iter()
-                .map(|a| a["counterweight_kg"].as_f64().unwrap())
+                .find(|n| n["id"] == id)
+                .unwrap_or_else(|| panic!("{id} is not among the named designs"));
+            assert_eq!(named["base"], "thesis-4r");
+            let m: Vec<f64> = named["counterweights_kg"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_f64().unwrap())
                 .collect();
+            for x in &m {
+                let steps = x / 0.05;
+                assert!(
+                    (steps - steps.round()).abs() < 1e-9,
+                    "{x} kg is not on the 0.05 kg step"
+                );
+            }
+            // Rounding to 0.05 kg may step just past the searched bounds.
             let total = m[0] + m[1];
-            assert!((1.5 - 1e-9..=3.0 + 1e-9).contains(&total), "total {total}");
+            assert!((1.5 - 0.05..=3.0 + 0.05).contains(&total), "total {total}");
             let ratio = m[0].max(m[1]) / m[0].min(m[1]);
-            assert!((1.0 - 1e-9..=2.5 + 1e-9).contains(&ratio), "ratio {ratio}");
+            assert!((1.0 - 1e-9..=2.5 * 1.05).contains(&ratio), "ratio {ratio}");
         }
     }
 }
@@ -188,7 +235,8 @@ fn cancellation_stops_within_one_evaluation_batch() {
 /// Issue 9: `api/examples/optimisation.json` with two per end at 15 and
 /// 20 % RTS stopped on seeds 2 and 5 with "eigenpair … did not converge" (a
 /// converged pair was rejected in the cross-check's modes). Both seeds now
-/// answer, every reported design carrying all three models' ratios.
+/// answer, the best design carrying all three models' ratios (only the
+/// chosen design is cross-checked since issue 10).
 #[test]
 fn seeds_that_stopped_the_eigensolver_now_answer() {
     let text = include_str!("../../api/examples/optimisation.json");
@@ -197,18 +245,14 @@ fn seeds_that_stopped_the_eigensolver_now_answer() {
         c["search"] =
             json!({"max_per_end": 2, "scenarios": {"tension_rts_percent": [15, 20]}, "seed": seed});
         let out = run(&c);
-        for design in out["by_count"].as_array().unwrap() {
-            let r = &design["ratios"];
-            assert!(
-                r["travelling_wave"].is_number()
-                    && r["modal"].is_number()
-                    && r["harmonic_balance"].is_number(),
-                "seed {seed}: {design}"
-            );
-        }
+        let r = &out["best"]["ratios"];
         assert!(
-            out["recommended"]["worst_ratio"].is_number(),
-            "seed {seed}: {out}"
+            r["travelling_wave"].is_number()
+                && r["modal"].is_number()
+                && r["harmonic_balance"].is_number(),
+            "seed {seed}: {}",
+            out["best"]
         );
+        assert!(out["best"]["worst_ratio"].is_number(), "seed {seed}: {out}");
     }
 }

@@ -8,6 +8,8 @@
 use crate::common::*;
 use proptest::prelude::*;
 use stockbridge::model::End;
+use stockbridge::optimise::install::Installation;
+use stockbridge::optimise::robust::Robustness;
 use stockbridge::optimise::space::{place_slots, DesignSpace};
 use stockbridge::optimise::spec::{Candidates, Orientation, SearchSpec};
 
@@ -43,6 +45,13 @@ fn spec(
         particles: 4,
         iterations: 1,
         verify: false,
+        robustness: Robustness::NOMINAL,
+        installation: Installation {
+            placement_step_m: 0.01,
+            mass_step_kg: 0.05,
+        },
+        other_models: Vec::new(),
+        tb273: None,
     }
 }
 

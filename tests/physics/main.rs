@@ -37,6 +37,7 @@ mod modal_vanishing_damper;
 mod semi_infinite_end_model;
 mod three_models_agree;
 mod travelling_wave_judge;
+mod travelling_wave_variants;
 mod vanishing_damper;
 
 // Aeolian laws: wind power, self-damping, strain, fatigue.

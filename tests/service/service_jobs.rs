@@ -236,8 +236,15 @@ fn a_job_runs_to_success_with_progress_and_result() {
     assert_eq!(statuses.last().unwrap(), "succeeded");
     assert_eq!(done["progress"]["fraction"], 1.0, "{done}");
     let result = &done["result"];
-    assert!(result["recommended"]["worst_ratio"].is_number(), "{result}");
-    assert!(result["recommended"]["dampers"].is_array(), "{result}");
+    assert!(result["best"]["worst_ratio"].is_number(), "{result}");
+    assert!(result["best"]["dampers"].is_array(), "{result}");
+    let verdict = result["verdict"].as_str().unwrap();
+    assert_eq!(
+        verdict == "recommended",
+        result["recommended"].is_object(),
+        "{result}"
+    );
+    assert!(done["progress"]["phase"].is_string(), "{done}");
     assert!(
         !result["by_count"].as_array().unwrap().is_empty(),
         "{result}"
