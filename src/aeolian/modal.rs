@@ -28,9 +28,9 @@
 //!    `damper_local` when more than half its kinetic energy is in the dampers.
 
 use super::balance::{solve_balance, Balance, BalanceStatus, Loops, Powers};
-use super::response::Envelope;
 use super::response::{
-    ClampEvaluator, DamperAmplitudes, ResonanceReport, ResonanceResult, SpanResponse,
+    zone_distances_m, ClampEvaluator, DamperAmplitudes, EndZone, Envelope, ResonanceReport,
+    ResonanceResult, SpanResponse,
 };
 use super::settings::AeolianSettings;
 use super::ResponseError;
@@ -1024,37 +1024,17 @@ fn polish_maximum(system: &System, q: &[Complex64], s: Sample) -> f64 {
 
 /// The loop envelope at the mode holding the worst counted clamp: loop
 /// centres and loop maxima of that damped mode, scaled as its balance found.
-#[allow(dead_code)] // for the envelope picture, once `operations` offers this model
 pub(crate) fn worst_envelope(
     span: &Span,
     modes: &DampedModes,
     response: &SpanResponse,
 ) -> Result<Option<Envelope>, FemError> {
-    let worst = response
-        .resonances
-        .iter()
-        .enumerate()
-        .map(|(i, r)| {
-            let ratio = r
-                .clamps
-                .iter()
-                .filter(|c| c.counted)
-                .map(|c| c.ratio)
-                .fold(0.0, f64::max);
-            (i, ratio)
-        })
-        .max_by(|a, b| a.1.total_cmp(&b.1));
-    let Some((i, _)) = worst else { return Ok(None) };
-    let (mode, res) = (&modes.modes[i], &response.resonances[i]);
-    let (lengths, peaks) = loops_of(span, &modes.system, &mode.vector, mode.frequency_hz);
-    let peak = peaks.iter().copied().fold(0.0, f64::max);
-    let scale = if peak > 0.0 {
-        res.y_max_zp_m / peak
-    } else {
-        0.0
+    let Some(worst) = WorstMode::find(span, modes, response) else {
+        return Ok(None);
     };
     let mut start = 0.0;
-    let x_m = lengths
+    let x_m = worst
+        .loop_lengths_m
         .iter()
         .map(|l| {
             let centre = start + 0.5 * l;
@@ -1063,8 +1043,87 @@ pub(crate) fn worst_envelope(
         })
         .collect();
     Ok(Some(Envelope {
-        frequency_hz: res.frequency_hz,
+        frequency_hz: worst.frequency_hz,
         x_m,
-        amplitude_zp_m: peaks.iter().map(|p| scale * p).collect(),
+        amplitude_zp_m: worst.loop_peaks.iter().map(|p| worst.scale * p).collect(),
     }))
+}
+
+/// The conductor's deflection |w| near each end at the mode holding the
+/// worst counted clamp, from the clamp to `reach_m[j]` (end A, end B) in
+/// `points` steps: the damped shape read at every point (not only at the
+/// loop maxima of [`worst_envelope`]), scaled as its balance found.
+pub(crate) fn worst_end_zones(
+    span: &Span,
+    modes: &DampedModes,
+    response: &SpanResponse,
+    reach_m: [f64; 2],
+    points: usize,
+) -> Option<[EndZone; 2]> {
+    let worst = WorstMode::find(span, modes, response)?;
+    let l = span.length_m;
+    let zone = |end: End, reach: f64| {
+        let distance_m = zone_distances_m(reach.min(l), points);
+        let deflection_zp_m = distance_m
+            .iter()
+            .map(|&d| {
+                let x = end.x_from_a_m(d, l);
+                worst.scale * modes.system.deflection(worst.shape, x).0.norm()
+            })
+            .collect();
+        EndZone {
+            end,
+            frequency_hz: worst.frequency_hz,
+            distance_m,
+            deflection_zp_m,
+        }
+    };
+    Some([zone(End::A, reach_m[0]), zone(End::B, reach_m[1])])
+}
+
+/// The damped mode holding the worst counted clamp, with the scale its
+/// balance gave its unit shape.
+struct WorstMode<'a> {
+    frequency_hz: f64,
+    shape: &'a [Complex64],
+    loop_lengths_m: Vec<f64>,
+    /// Loop maxima of the unit shape.
+    loop_peaks: Vec<f64>,
+    /// Metres of |w| per unit of the shape: y_max over the largest loop maximum.
+    scale: f64,
+}
+
+impl<'a> WorstMode<'a> {
+    fn find(span: &Span, modes: &'a DampedModes, response: &SpanResponse) -> Option<Self> {
+        let (i, _) = response
+            .resonances
+            .iter()
+            .enumerate()
+            .map(|(i, r)| {
+                let ratio = r
+                    .clamps
+                    .iter()
+                    .filter(|c| c.counted)
+                    .map(|c| c.ratio)
+                    .fold(0.0, f64::max);
+                (i, ratio)
+            })
+            .max_by(|a, b| a.1.total_cmp(&b.1))?;
+        let (mode, res) = (&modes.modes[i], &response.resonances[i]);
+        let (loop_lengths_m, loop_peaks) =
+            loops_of(span, &modes.system, &mode.vector, mode.frequency_hz);
+        let peak = loop_peaks.iter().copied().fold(0.0, f64::max);
+        let scale = if peak > 0.0 {
+            res.y_max_zp_m / peak
+        } else {
+            0.0
+        };
+        Some(WorstMode {
+            frequency_hz: res.frequency_hz,
+            shape: &mode.vector,
+            loop_lengths_m,
+            loop_peaks,
+            scale,
+        })
+    }
 }

@@ -175,6 +175,26 @@ pub struct Envelope {
     pub amplitude_zp_m: Vec<f64>,
 }
 
+/// The conductor's deflection amplitude |w| near one span end at one
+/// frequency, against the distance from that end's suspension clamp (end B's
+/// measured back from x = L). Where [`Envelope`] gives one loop maximum per
+/// loop, this resolves the clamp, the dampers and the loops between them,
+/// which is where the strain is decided.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EndZone {
+    pub end: End,
+    pub frequency_hz: f64,
+    pub distance_m: Vec<f64>,
+    /// |w| zero-to-peak at each distance.
+    pub deflection_zp_m: Vec<f64>,
+}
+
+/// `points` distances evenly spaced from the clamp (0) to `reach_m`, both included.
+pub(crate) fn zone_distances_m(reach_m: f64, points: usize) -> Vec<f64> {
+    let n = points.max(2) - 1;
+    (0..=n).map(|i| reach_m * i as f64 / n as f64).collect()
+}
+
 /// Turns bending amplitudes into stresses, strains and ratios for one span tension.
 #[derive(Debug, Clone)]
 pub(crate) struct ClampEvaluator {

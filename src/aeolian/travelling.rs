@@ -10,7 +10,8 @@
 use super::balance::{Balance, Powers};
 use super::modal::{modal_response, DampedModes};
 use super::response::{
-    ClampEvaluator, DamperAmplitudes, Envelope, ResonanceReport, ResonanceResult, SpanResponse,
+    zone_distances_m, ClampEvaluator, DamperAmplitudes, EndZone, Envelope, ResonanceReport,
+    ResonanceResult, SpanResponse,
 };
 use super::settings::AeolianSettings;
 use super::wave_balance::{envelope_along_span, solve_wave_balance, PerMetre, WaveBalance};
@@ -88,6 +89,15 @@ impl TravellingWaveModel {
         Ok([a, b])
     }
 
+    /// The model of end j (end B's is end A's when the two are mirror images).
+    fn end_model(&self, j: usize) -> &EndModel {
+        if self.mirrored {
+            &self.ends[0]
+        } else {
+            &self.ends[j]
+        }
+    }
+
     /// Indices in the full span of end j's dampers, ordered from its clamp.
     fn damper_indices(&self, j: usize) -> &[usize] {
         match (j, self.mirrored) {
@@ -100,12 +110,7 @@ impl TravellingWaveModel {
     /// Whether the two end models overlap: the span is too short for the
     /// travelling-wave picture (docs/physics.md §7a), and the modal model answers.
     pub fn ends_overlap(&self) -> bool {
-        let b = if self.mirrored {
-            &self.ends[0]
-        } else {
-            &self.ends[1]
-        };
-        self.ends[0].length_m() + b.length_m() > self.span.length_m
+        self.ends[0].length_m() + self.end_model(1).length_m() > self.span.length_m
     }
 
     /// The response at every frequency of `frequencies_hz`.
@@ -147,6 +152,39 @@ impl TravellingWaveModel {
             x_m: points.iter().map(|p| p.0).collect(),
             amplitude_zp_m: points.iter().map(|p| p.1).collect(),
         })
+    }
+
+    /// The conductor's deflection |w| near each end at frequency f, from the
+    /// clamp to `reach_m[j]` (end A, end B) in `points` steps: the end
+    /// model's solution for a unit arriving wave ([`EndModel::deflection`],
+    /// exact past the model's length) scaled by the amplitude of the wave
+    /// the balance found arriving at that end. Beyond the dampers it swings
+    /// between a(1 − |R|) and a(1 + |R|), the envelope's a⁺ + a⁻ there.
+    pub fn end_zones(
+        &self,
+        settings: &AeolianSettings,
+        f: f64,
+        reach_m: [f64; 2],
+        points: usize,
+    ) -> Result<[EndZone; 2], ResponseError> {
+        let ends = self.responses(f)?;
+        let balance = self.balance_at(settings, f, &ends);
+        let zone = |j: usize, end: End| {
+            let (model, response) = (self.end_model(j), &ends[j]);
+            let arriving_m = balance.incident_m[j];
+            let distance_m = zone_distances_m(reach_m[j], points);
+            let deflection_zp_m = distance_m
+                .iter()
+                .map(|&x| arriving_m * model.deflection(response, x).0.norm())
+                .collect();
+            EndZone {
+                end,
+                frequency_hz: f,
+                distance_m,
+                deflection_zp_m,
+            }
+        };
+        Ok([zone(0, End::A), zone(1, End::B)])
     }
 
     /// Z = ½ω k₁ (T + 2EI k₁²): a travelling wave's flux per unit amplitude squared.
