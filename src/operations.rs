@@ -14,7 +14,12 @@
 //! - [`PreparedImpedance`] → [`ImpedanceOutput`] (and [`impedance_svg`]).
 //!
 //! [`modes`], [`response`], [`optimise`] and [`impedance`] prepare and
-//! compute in one call.
+//! compute in one call. A finished optimisation job is drawn again from its
+//! stored request and result by [`stored_optimisation_svg`].
+//!
+//! Every picture carries a caption naming its case (conductor, span,
+//! tension, dampers, limit), built here by one function from the resolved
+//! case ([`case_caption`]), so that every plot of a case says the same.
 //!
 //! Requests are resolved by the input layer's loaders ([`input::load_case`],
 //! [`input::load_response`], [`input::load_optimisation`]); nothing here
@@ -22,22 +27,24 @@
 
 use crate::aeolian::harmonic;
 use crate::aeolian::life::{fatigue_summary, FatigueSummary};
-use crate::aeolian::modal::{modal_response, worst_envelope};
-use crate::aeolian::response::{Envelope, SpanResponse};
+use crate::aeolian::modal::{modal_response, worst_end_zones, worst_envelope};
+use crate::aeolian::response::{EndZone, Envelope, SpanResponse};
 use crate::aeolian::settings::AeolianSettings;
 use crate::aeolian::travelling::{band_grid, judge, Judged, Judgement};
 use crate::aeolian::ResponseError;
 use crate::fem::impedance::{frequency_grid, lab_impedance, ImpedancePoint};
 use crate::fem::mesh::MeshSpec;
 use crate::fem::modes::{span_modes, ModeRange};
+use crate::fem::waves::loop_length_m;
 use crate::fem::FemError;
 use crate::input::{self, FieldError, InputError, ModesRequest, ResponseModel};
 use crate::model::standards::IMPEDANCE_MESSENGER_ELEMENTS;
-use crate::model::Span;
+use crate::model::{End, Span, Support};
 use crate::optimise::control::{CancelToken, Progress};
 use crate::optimise::objective::EvalError;
 use crate::optimise::{OptimisationResult, Problem};
-use serde::Serialize;
+use crate::plot::{EndZonePlot, EnvelopePlot, Mark, MarkKind};
+use serde::{Deserialize, Serialize};
 
 /// Most dampers on one span end an optimiser search may ask for: the input
 /// layer's limit, which the service's `--max-dampers-per-end` defaults to.
@@ -257,7 +264,25 @@ pub fn impedance_svg(out: &ImpedanceOutput) -> String {
         Some(id) => format!("Laboratory impedance of damper {id}"),
         None => "Laboratory impedance of the damper".to_string(),
     };
-    crate::plot::impedance_svg(&out.points, &title)
+    crate::plot::impedance_svg(&out.points, &title, &impedance_caption(out))
+}
+
+/// An impedance has no span: its caption names the damper and the sweep.
+fn impedance_caption(out: &ImpedanceOutput) -> String {
+    let damper = match &out.damper {
+        Some(id) => format!("damper {id}"),
+        None => "damper given as an object".to_string(),
+    };
+    let sweep = match (out.points.first(), out.points.last()) {
+        (Some(lo), Some(hi)) => format!(
+            "{} frequencies from {} to {} Hz",
+            out.points.len(),
+            number(lo.frequency_hz, 2),
+            number(hi.frequency_hz, 2)
+        ),
+        _ => "no frequencies".to_string(),
+    };
+    format!("{damper}; laboratory impedance, clamp shaken vertically with θ = 0; {sweep}")
 }
 
 // ---------------------------------------------------------------- response
@@ -342,6 +367,20 @@ enum BareSpan {
     Computed(SpanResponse),
 }
 
+/// What the envelope picture draws, at the worst frequency: the span's loop
+/// envelope and the deflection in each end zone with the marks there.
+#[derive(Debug, Clone)]
+struct EnvelopeData {
+    span: Envelope,
+    /// End A's and end B's zone (None: the model gave no zones).
+    zones: Option<[EndZone; 2]>,
+    /// Per end: the clamp and the dampers the end owns.
+    marks: [Vec<Mark>; 2],
+}
+
+/// Points of |w| across each end zone.
+const END_ZONE_POINTS: usize = 400;
+
 /// One computed response: the JSON answer and the pictures asked for, from
 /// the same solutions.
 #[derive(Debug, Clone)]
@@ -350,7 +389,9 @@ pub struct ResponseRun {
     bare: BareSpan,
     /// The worst resonance's envelope, when asked for (None inside: no
     /// counted clamp vibrates).
-    envelope: Option<Option<Envelope>>,
+    envelope: Option<Option<EnvelopeData>>,
+    /// The case, as every picture names it.
+    caption: String,
 }
 
 impl PreparedResponse {
@@ -375,6 +416,7 @@ impl PreparedResponse {
             None
         };
         Ok(ResponseRun {
+            caption: case_caption(&self.case, CaptionScope::Case),
             answer: self.answer(damped, assumptions),
             bare,
             envelope,
@@ -492,21 +534,43 @@ impl PreparedResponse {
         })
     }
 
-    /// The envelope at the worst counted clamp's frequency, from the model
-    /// that answered.
-    fn envelope(&self, damped: &ModelResponse) -> Result<Option<Envelope>, OperationError> {
+    /// The envelope and the end zones at the worst counted clamp's
+    /// frequency, from the model that answered: the travelling-wave model's
+    /// end models scaled by the waves arriving at each end, or the worst
+    /// damped mode read point by point near each end.
+    fn envelope(&self, damped: &ModelResponse) -> Result<Option<EnvelopeData>, OperationError> {
         let compute = |e: ResponseError| OperationError::from_compute(e, "wind.speed_m_s");
-        match &damped.shape {
-            Judged::Modal(modes) => worst_envelope(&self.case.span, modes, &damped.response)
-                .map_err(|e| compute(e.into())),
-            Judged::TravellingWave(model) => match &damped.response.worst {
-                Some(w) => model
-                    .envelope(&self.settings, w.frequency_hz)
-                    .map(Some)
-                    .map_err(compute),
-                None => Ok(None),
-            },
-        }
+        let span = &self.case.span;
+        let (envelope, zones) = match &damped.shape {
+            Judged::Modal(modes) => {
+                let found =
+                    worst_envelope(span, modes, &damped.response).map_err(|e| compute(e.into()))?;
+                let Some(envelope) = found else {
+                    return Ok(None);
+                };
+                let reach_m = end_zone_reach_m(span, envelope.frequency_hz);
+                let zones =
+                    worst_end_zones(span, modes, &damped.response, reach_m, END_ZONE_POINTS);
+                (envelope, zones)
+            }
+            Judged::TravellingWave(model) => {
+                let Some(worst) = &damped.response.worst else {
+                    return Ok(None);
+                };
+                let f = worst.frequency_hz;
+                let envelope = model.envelope(&self.settings, f).map_err(compute)?;
+                let reach_m = end_zone_reach_m(span, f);
+                let zones = model
+                    .end_zones(&self.settings, f, reach_m, END_ZONE_POINTS)
+                    .map_err(compute)?;
+                (envelope, Some(zones))
+            }
+        };
+        Ok(Some(EnvelopeData {
+            span: envelope,
+            zones,
+            marks: [End::A, End::B].map(|end| end_marks(&self.case, end)),
+        }))
     }
 
     fn answer(&self, damped: ModelResponse, assumptions: Vec<String>) -> ResponseOutput {
@@ -553,33 +617,259 @@ impl ResponseRun {
         Some(crate::plot::response_svg(
             &series,
             &limit_label(&self.answer.limit),
+            &self.caption,
         ))
     }
 
     /// The amplitude envelope along the span at the worst frequency, from the
-    /// model that answered. None unless asked for.
+    /// model that answered, with a panel for each end zone. None unless asked for.
     pub fn envelope_svg(&self) -> Option<String> {
-        Some(match self.envelope.as_ref()? {
-            Some(e) => crate::plot::envelope_svg(
-                &e.x_m,
-                &e.amplitude_zp_m,
-                &format!(
-                    "Amplitude along the span at the worst resonance, {:.2} Hz",
-                    e.frequency_hz
-                ),
-            ),
-            None => crate::plot::envelope_svg(&[], &[], "No counted clamp vibrates"),
-        })
+        let Some(data) = self.envelope.as_ref()? else {
+            return Some(crate::plot::envelope_svg(&EnvelopePlot {
+                title: "No counted clamp vibrates",
+                caption: &self.caption,
+                span_x_m: &[],
+                span_amplitude_zp_m: &[],
+                ends: &[],
+            }));
+        };
+        let title = format!(
+            "Amplitude along the span at the worst resonance, {:.2} Hz",
+            data.span.frequency_hz
+        );
+        let ends: Vec<EndZonePlot> = match &data.zones {
+            Some(zones) => zones
+                .iter()
+                .zip(&data.marks)
+                .map(|(zone, marks)| EndZonePlot {
+                    end: end_name(zone.end),
+                    distance_m: &zone.distance_m,
+                    deflection_zp_m: &zone.deflection_zp_m,
+                    marks,
+                })
+                .collect(),
+            None => Vec::new(),
+        };
+        Some(crate::plot::envelope_svg(&EnvelopePlot {
+            title: &title,
+            caption: &self.caption,
+            span_x_m: &data.span.x_m,
+            span_amplitude_zp_m: &data.span.amplitude_zp_m,
+            ends: &ends,
+        }))
     }
 }
 
+fn end_name(end: End) -> &'static str {
+    match end {
+        End::A => "end A",
+        End::B => "end B",
+    }
+}
+
+/// How far from each end's clamp its end-zone panel reaches at frequency f:
+/// one loop past the last damper the end owns, or two loops on an end
+/// without dampers; never past mid-span.
+fn end_zone_reach_m(span: &Span, frequency_hz: f64) -> [f64; 2] {
+    let c = &span.conductor;
+    let loop_m = loop_length_m(span.tension_n, c.ei_min_nm2, c.mass_kg_m, frequency_hz);
+    [End::A, End::B].map(|end| {
+        let last_damper_m = span
+            .dampers
+            .iter()
+            .filter(|d| End::owning(d.x_m, span.length_m) == end)
+            .map(|d| distance_from_clamp_m(end, d.x_m, span.length_m))
+            .reduce(f64::max);
+        let reach_m = match last_damper_m {
+            Some(d) => d + loop_m,
+            None => 2.0 * loop_m,
+        };
+        reach_m.min(0.5 * span.length_m)
+    })
+}
+
+/// Distance of a point `x_m` from end A to the clamp of `end`.
+fn distance_from_clamp_m(end: End, x_m: f64, span_length_m: f64) -> f64 {
+    match end {
+        End::A => x_m,
+        End::B => span_length_m - x_m,
+    }
+}
+
+/// The marks of one end zone: the suspension clamp (or the pinned end) at
+/// 0, then every damper the end owns, labelled with its number in the case
+/// and its distance ("D1 0.57 m").
+fn end_marks(case: &input::ResolvedCase, end: End) -> Vec<Mark> {
+    let span = &case.span;
+    let j = usize::from(end == End::B);
+    let clamp = Mark {
+        distance_m: 0.0,
+        label: match span.supports[j] {
+            Support::Clamped => "suspension clamp".to_string(),
+            Support::Pinned => "pinned end".to_string(),
+        },
+        kind: MarkKind::SuspensionClamp,
+    };
+    let dampers = placed_dampers(case)
+        .into_iter()
+        .filter(|d| d.end == end)
+        .map(|d| Mark {
+            distance_m: d.distance_m,
+            label: format!("D{} {:.2} m", d.number, d.distance_m),
+            kind: MarkKind::Damper,
+        });
+    std::iter::once(clamp).chain(dampers).collect()
+}
+
+/// The limit as the strain plot's legend names it: "150 µε pp", "20 MPa zp",
+/// "EPRI 8.5 MPa zp".
 fn limit_label(limit: &input::LimitInput) -> String {
     match limit.kind {
-        input::LimitKind::StrainPpUe(v) => format!("{v} µε peak-to-peak"),
-        input::LimitKind::StressZpPa(v) => format!("{:.1} MPa zero-to-peak", v / 1e6),
+        input::LimitKind::StrainPpUe(v) => format!("{} µε pp", number(v, 1)),
+        input::LimitKind::StressZpPa(v) => format!("{} MPa zp", number(v / 1e6, 2)),
         input::LimitKind::EpriEndurance { stress_zp_pa, .. } => {
-            format!("EPRI endurance {:.1} MPa zp", stress_zp_pa / 1e6)
+            format!("EPRI {} MPa zp", number(stress_zp_pa / 1e6, 2))
         }
+    }
+}
+
+// ---------------------------------------------------------------- captions
+
+/// Which tensions and dampers a caption names.
+#[derive(Debug, Clone, Copy)]
+enum CaptionScope<'a> {
+    /// The case as given: its tension and its dampers.
+    Case,
+    /// An optimisation: the scenarios' tensions; the dampers are each bar's design.
+    Optimisation { tensions_n: &'a [f64] },
+}
+
+/// The caption of every plot of a case: the conductor, the span length, the
+/// tension (N, and % RTS where the conductor's RTS is known), the dampers
+/// (number in the case, model, end, distance from that end's clamp; or "no
+/// dampers") and the limit with the clamps it counts at, "; " between them.
+fn case_caption(case: &input::ResolvedCase, scope: CaptionScope) -> String {
+    let tensions_n = match scope {
+        CaptionScope::Case => std::slice::from_ref(&case.span.tension_n),
+        CaptionScope::Optimisation { tensions_n } => tensions_n,
+    };
+    let dampers = match scope {
+        CaptionScope::Case => dampers_words(case),
+        CaptionScope::Optimisation { .. } => "dampers: each bar's own design".to_string(),
+    };
+    [
+        conductor_words(&case.conductor),
+        format!("span {} m", number(case.span.length_m, 2)),
+        tension_words(tensions_n, case.conductor.rts_n),
+        dampers,
+        limit_words(&case.limit),
+    ]
+    .join("; ")
+}
+
+/// "conductor acsr-240-40 (ACSR 240/40 sq.mm (26/7))", or the data of one given inline.
+fn conductor_words(c: &crate::catalogue::records::ConductorData) -> String {
+    match (&c.id, &c.name) {
+        (Some(id), Some(name)) => format!("conductor {id} ({name})"),
+        (Some(id), None) => format!("conductor {id}"),
+        (None, Some(name)) => format!("conductor {name}"),
+        (None, None) => format!(
+            "conductor given inline ({} kg/m, EI_min {} N·m²)",
+            number(c.mass_kg_m, 4),
+            number(c.ei_min_nm2, 2)
+        ),
+    }
+}
+
+/// "tension 17280 N (20 % RTS)"; several (an optimisation's scenarios) in a list.
+fn tension_words(tensions_n: &[f64], rts_n: Option<f64>) -> String {
+    let one = |t: f64| match rts_n.filter(|r| *r > 0.0) {
+        Some(rts) => format!("{:.0} N ({} % RTS)", t, number(100.0 * t / rts, 1)),
+        None => format!("{t:.0} N"),
+    };
+    let listed: Vec<String> = tensions_n.iter().map(|&t| one(t)).collect();
+    match listed.len() {
+        1 => format!("tension {}", listed[0]),
+        _ => format!("tensions {}", listed.join(", ")),
+    }
+}
+
+/// "dampers D1 thesis-4r end A 1.10 m, D2 thesis-4r end B 1.10 m", or "no dampers".
+fn dampers_words(case: &input::ResolvedCase) -> String {
+    let listed: Vec<String> = placed_dampers(case)
+        .iter()
+        .map(|d| {
+            format!(
+                "D{} {} {} {:.2} m",
+                d.number,
+                d.model,
+                end_name(d.end),
+                d.distance_m
+            )
+        })
+        .collect();
+    if listed.is_empty() {
+        "no dampers".to_string()
+    } else {
+        format!("dampers {}", listed.join(", "))
+    }
+}
+
+/// "limit 150 µε pp at suspension and damper clamps".
+fn limit_words(limit: &input::LimitInput) -> String {
+    let at = match (limit.at_suspension, limit.at_damper) {
+        (true, true) => "suspension and damper clamps",
+        (true, false) => "suspension clamps",
+        (false, true) => "damper clamps",
+        (false, false) => "no clamp",
+    };
+    format!("limit {} at {at}", limit_label(limit))
+}
+
+/// A damper of the case as captions and marks name it.
+struct CaseDamper {
+    /// Its number in the case, from 1.
+    number: usize,
+    /// Catalogue id, or "custom damper".
+    model: String,
+    /// The end that owns it and its distance from that end's clamp.
+    end: End,
+    distance_m: f64,
+}
+
+/// The case's dampers in case order.
+fn placed_dampers(case: &input::ResolvedCase) -> Vec<CaseDamper> {
+    let l = case.span.length_m;
+    let mut dampers: Vec<CaseDamper> = case
+        .span
+        .dampers
+        .iter()
+        .zip(case.damper_numbers())
+        .map(|(d, number)| {
+            let end = End::owning(d.x_m, l);
+            CaseDamper {
+                number,
+                model: d
+                    .damper
+                    .id
+                    .clone()
+                    .unwrap_or_else(|| "custom damper".to_string()),
+                end,
+                distance_m: distance_from_clamp_m(end, d.x_m, l),
+            }
+        })
+        .collect();
+    dampers.sort_by_key(|d| d.number);
+    dampers
+}
+
+/// `v` with at most `decimals` decimals and no trailing zeros: 372, 1.1, 0.57.
+fn number(v: f64, decimals: usize) -> String {
+    let s = format!("{v:.decimals$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
     }
 }
 
@@ -598,6 +888,9 @@ pub struct OptimiseOutput {
     pub result: OptimisationResult,
     pub limit: input::LimitInput,
     pub assumptions: Vec<String>,
+    /// The case, as the bar chart names it (not part of the answer).
+    #[serde(skip)]
+    caption: String,
 }
 
 /// An optimisation request resolved into the optimiser's problem: the case,
@@ -608,6 +901,7 @@ pub struct PreparedOptimisation {
     limit: input::LimitInput,
     per_end: [usize; 2],
     assumptions: Vec<String>,
+    caption: String,
 }
 
 impl Prepare for PreparedOptimisation {
@@ -617,11 +911,13 @@ impl Prepare for PreparedOptimisation {
             problem,
             assumptions,
         } = input::load_optimisation(text)?;
+        let caption = optimisation_caption(&case, &problem);
         Ok(PreparedOptimisation {
             problem,
             limit: case.limit,
             per_end: case.dampers_per_end,
             assumptions,
+            caption,
         })
     }
 
@@ -652,8 +948,27 @@ impl PreparedOptimisation {
             result,
             limit: self.limit,
             assumptions,
+            caption: self.caption,
         })
     }
+}
+
+/// The case caption of an optimisation: the scenarios' distinct tensions,
+/// in order, and no dampers of the case (the bars are the designs).
+fn optimisation_caption(case: &input::ResolvedCase, problem: &Problem) -> String {
+    let mut tensions_n: Vec<f64> = Vec::new();
+    for t in problem.scenarios.iter().map(|s| s.tension_n) {
+        if !tensions_n.iter().any(|u| (u - t).abs() <= 1e-9 * t.abs()) {
+            tensions_n.push(t);
+        }
+    }
+    tensions_n.sort_by(f64::total_cmp);
+    case_caption(
+        case,
+        CaptionScope::Optimisation {
+            tensions_n: &tensions_n,
+        },
+    )
 }
 
 /// Damper placement optimisation: prepare, then run.
@@ -668,21 +983,88 @@ pub fn optimise(
 /// Bar chart of the worst ratio of each design (by count, then the rules of
 /// thumb) with the margin and limit lines.
 pub fn optimisation_svg(out: &OptimiseOutput) -> String {
-    let r = &out.result;
-    let mut items: Vec<(String, f64)> = r
-        .by_count
-        .iter()
-        .map(|c| {
+    DesignBars::of(&out.result).svg(&out.caption)
+}
+
+/// The bar chart of a finished optimisation job from what the job store
+/// keeps: the request (for the caption, resolved again as at submission)
+/// and the result as stored. Only the fields the chart reads are taken from
+/// the result, so it still draws as the result gains fields. A stored
+/// result without them is an error (a defect: every succeeded job has them).
+pub fn stored_optimisation_svg(
+    request_json: &str,
+    result: &serde_json::Value,
+) -> Result<String, serde_json::Error> {
+    let bars = DesignBars::deserialize(result)?;
+    let caption = match PreparedOptimisation::from_json(request_json) {
+        Ok(prepared) => prepared.caption,
+        Err(e) => format!("the stored request no longer resolves ({e})"),
+    };
+    Ok(bars.svg(&caption))
+}
+
+/// What the bar chart reads of an optimisation result: each count's best
+/// design and each rule of thumb with its judged worst ratio, and the margin.
+#[derive(Debug, Clone, Deserialize)]
+struct DesignBars {
+    by_count: Vec<CountBar>,
+    baselines: Vec<BaselineBar>,
+    margin: f64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+struct CountBar {
+    per_end: [usize; 2],
+    worst_ratio: f64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+struct BaselineBar {
+    name: String,
+    worst_ratio: f64,
+}
+
+impl DesignBars {
+    fn of(r: &OptimisationResult) -> Self {
+        DesignBars {
+            by_count: r
+                .by_count
+                .iter()
+                .map(|c| CountBar {
+                    per_end: c.per_end,
+                    worst_ratio: c.worst_ratio,
+                })
+                .collect(),
+            baselines: r
+                .baselines
+                .iter()
+                .map(|b| BaselineBar {
+                    name: b.name.clone(),
+                    worst_ratio: b.worst_ratio,
+                })
+                .collect(),
+            margin: r.margin,
+        }
+    }
+
+    /// One bar per count ("optimised, 1 + 1 dampers"), then per rule of thumb.
+    fn svg(&self, caption: &str) -> String {
+        let counts = self.by_count.iter().map(|c| {
             (
                 format!("optimised, {} + {} dampers", c.per_end[0], c.per_end[1]),
                 c.worst_ratio,
             )
-        })
-        .collect();
-    items.extend(r.baselines.iter().map(|b| (b.name.clone(), b.worst_ratio)));
-    crate::plot::ratio_bars_svg(
-        &items,
-        1.0 - r.margin,
-        "Worst strain ratio over the band and the scenarios",
-    )
+        });
+        let rules = self
+            .baselines
+            .iter()
+            .map(|b| (b.name.clone(), b.worst_ratio));
+        let items: Vec<(String, f64)> = counts.chain(rules).collect();
+        crate::plot::ratio_bars_svg(
+            &items,
+            1.0 - self.margin,
+            "Worst strain ratio over the band and the scenarios",
+            caption,
+        )
+    }
 }

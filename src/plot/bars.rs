@@ -1,11 +1,13 @@
 //! The optimiser's designs side by side: one horizontal bar per design (best
 //! per damper count, rules of thumb…) at its worst strain ratio, against the
-//! limit and the margin the engineer asked for.
+//! limit and the margin the engineer asked for. A legend under the chart says
+//! what the colours and the two lines mean, so the chart reads on its own
+//! when filed.
 
 use super::axis::{plottable, AxisRule};
 use super::canvas::{
-    render, shorten, text_width_px, tick, titled, Area, DrawResult, DESC_PX, FONT, LABEL_PX, LIMIT,
-    MARGIN,
+    render_captioned, shorten, text_width_px, tick, titled, Area, DrawResult, DESC_PX, FONT,
+    LABEL_PX, LIMIT, MARGIN,
 };
 use super::panel::in_area;
 use plotters::prelude::*;
@@ -16,6 +18,9 @@ const NAME_CHARS: usize = 36;
 const ROW_PX: u32 = 34;
 /// Bars within the margin (amber between the margin line and the limit, red over it).
 const WITHIN: RGBColor = RGBColor(0, 158, 115);
+/// Height of the legend strip under the chart: two rows.
+const LEGEND_PX: u32 = 64;
+const LEGEND_ROW_PX: i32 = 26;
 
 /// One bar per `(name, worst ratio)`, first at the top, coloured green
 /// below `margin_line`, amber between it and the limit, red over the limit,
@@ -25,15 +30,109 @@ const WITHIN: RGBColor = RGBColor(0, 158, 115);
 /// line at 1. The axis is always linear from zero: bar lengths on a log
 /// axis would mislead. A design whose ratio is not finite keeps its row,
 /// marked "no result", so a failed evaluation is seen rather than hidden.
-pub fn ratio_bars_svg(items: &[(String, f64)], margin_line: f64, title: &str) -> String {
+/// Under the chart, a legend of the three colours and the two lines, then
+/// `caption` (the case).
+pub fn ratio_bars_svg(
+    items: &[(String, f64)],
+    margin_line: f64,
+    title: &str,
+    caption: &str,
+) -> String {
     let margin_at =
         (plottable(margin_line) && margin_line > 0.0 && margin_line < 1.0).then_some(margin_line);
     let rows = items.len();
-    let height = 150 + ROW_PX * rows.max(4) as u32;
-    render(900, height, |root| {
-        let area = titled(root, title)?;
-        draw(&area, items, margin_at)
+    let chart_px = 150 + ROW_PX * rows.max(4) as u32;
+    render_captioned(900, chart_px + LEGEND_PX, caption, |root| {
+        let (chart, legend) = root.split_vertically(chart_px);
+        draw(&titled(&chart, title)?, items, margin_at)?;
+        draw_legend(&legend, &legend_rows(margin_at))
     })
+}
+
+/// What a legend item shows beside its text.
+enum Swatch {
+    /// A bar's colour.
+    Fill(RGBColor),
+    /// A line's colour and dash.
+    Line { color: RGBColor, dashed: bool },
+}
+
+/// The legend's two rows: the bar colours, then the lines. Without a
+/// margin line there is no amber band, and green means within the limit.
+fn legend_rows(margin_at: Option<f64>) -> [Vec<(Swatch, String)>; 2] {
+    let over = (Swatch::Fill(LIMIT), "over the limit (> 1)".to_string());
+    let limit = Swatch::Line {
+        color: LIMIT,
+        dashed: false,
+    };
+    match margin_at {
+        Some(m) => [
+            vec![
+                (
+                    Swatch::Fill(WITHIN),
+                    format!("within the margin (≤ {})", tick(m)),
+                ),
+                (
+                    Swatch::Fill(MARGIN),
+                    "between the margin line and the limit".to_string(),
+                ),
+                over,
+            ],
+            vec![
+                (
+                    Swatch::Line {
+                        color: MARGIN,
+                        dashed: true,
+                    },
+                    format!("dashed: margin line at 1 − margin = {}", tick(m)),
+                ),
+                (limit, "solid: limit, ratio 1".to_string()),
+            ],
+        ],
+        None => [
+            vec![
+                (Swatch::Fill(WITHIN), "within the limit (≤ 1)".to_string()),
+                over,
+            ],
+            vec![(limit, "solid: limit, ratio 1".to_string())],
+        ],
+    }
+}
+
+/// The legend rows left to right from the chart's left edge.
+fn draw_legend(area: &Area, rows: &[Vec<(Swatch, String)>; 2]) -> DrawResult {
+    let text = (FONT, LABEL_PX)
+        .into_font()
+        .color(&BLACK)
+        .pos(Pos::new(HPos::Left, VPos::Center));
+    for (r, row) in rows.iter().enumerate() {
+        let y = 12 + LEGEND_ROW_PX * r as i32;
+        let mut x = 24;
+        for (swatch, label) in row {
+            match swatch {
+                Swatch::Fill(colour) => {
+                    area.draw(&Rectangle::new(
+                        [(x, y - 7), (x + 22, y + 7)],
+                        colour.filled(),
+                    ))?;
+                }
+                Swatch::Line { color, dashed } => {
+                    let style = color.stroke_width(2);
+                    if *dashed {
+                        for k in 0..2 {
+                            let from = x + 13 * k;
+                            area.draw(&PathElement::new(vec![(from, y), (from + 8, y)], style))?;
+                        }
+                    } else {
+                        area.draw(&PathElement::new(vec![(x, y), (x + 22, y)], style))?;
+                    }
+                }
+            }
+            area.draw(&Text::new(label.clone(), (x + 30, y), text.clone()))?;
+            x += 30 + text_width_px(label, LABEL_PX) as i32 + 28;
+        }
+    }
+    Ok(())
 }
 
 fn draw(area: &Area, items: &[(String, f64)], margin_at: Option<f64>) -> DrawResult {

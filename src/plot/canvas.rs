@@ -1,8 +1,10 @@
 //! The SVG canvas every plot draws on, and what the plots share: colours,
-//! fonts, tick labels and the fallback picture when drawing fails.
+//! fonts, tick labels, the caption strip naming the case, and the fallback
+//! picture when drawing fails.
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 pub(crate) type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
 pub(crate) type DrawResult = Result<(), Box<dyn std::error::Error>>;
@@ -45,6 +47,83 @@ pub(crate) fn render(width: u32, height: u32, draw: impl FnOnce(&Area) -> DrawRe
         }
         Err(e) => fallback(width, height, &format!("plot failed: {e}")),
     }
+}
+
+/// Font size of the caption, and the pixels each of its lines takes.
+pub(crate) const CAPTION_PX: u32 = 15;
+const CAPTION_LINE_PX: u32 = 20;
+/// Space left and right of the caption, and above and below it.
+const CAPTION_MARGIN_PX: u32 = 12;
+
+/// Draws as [`render`] does on a canvas `width` wide: the plot in the top
+/// `height` pixels and `caption` (wrapped to the width) in a strip below,
+/// so that a plot filed away from its answer still says which case it shows.
+pub(crate) fn render_captioned(
+    width: u32,
+    height: u32,
+    caption: &str,
+    draw: impl FnOnce(&Area) -> DrawResult,
+) -> String {
+    let lines = caption_lines(caption, width.saturating_sub(2 * CAPTION_MARGIN_PX));
+    let strip = if lines.is_empty() {
+        0
+    } else {
+        lines.len() as u32 * CAPTION_LINE_PX + 2 * CAPTION_MARGIN_PX
+    };
+    render(width, height + strip, |root| {
+        let (plot, foot) = root.split_vertically(height);
+        draw_caption(&foot, &lines)?;
+        draw(&plot)
+    })
+}
+
+/// `caption` cut at spaces into lines no wider than `width_px` (by
+/// [`text_width_px`]). A line ends after a clause (a word ending in `,` or
+/// `;`) where one lies in its second half, so that "1.10 m" or "D1
+/// thesis-4r" is not split; a word longer than a line keeps a line of its own.
+pub(crate) fn caption_lines(caption: &str, width_px: u32) -> Vec<String> {
+    let words: Vec<&str> = caption.split_whitespace().collect();
+    let width = |from: usize, to: usize| text_width_px(&words[from..to].join(" "), CAPTION_PX);
+    let mut lines = Vec::new();
+    let mut start = 0;
+    while start < words.len() {
+        let mut end = start + 1;
+        while end < words.len() && width(start, end + 1) <= width_px {
+            end += 1;
+        }
+        if end < words.len() {
+            let clause_end = (start + 1..=end)
+                .rev()
+                .find(|&k| words[k - 1].ends_with([',', ';']))
+                .filter(|&k| 2 * width(start, k) >= width_px);
+            end = clause_end.unwrap_or(end);
+        }
+        lines.push(words[start..end].join(" "));
+        start = end;
+    }
+    lines
+}
+
+/// The caption's lines, left-aligned under a thin rule.
+fn draw_caption(area: &Area, lines: &[String]) -> DrawResult {
+    if lines.is_empty() {
+        return Ok(());
+    }
+    let (w, _) = area.dim_in_pixel();
+    let m = CAPTION_MARGIN_PX as i32;
+    area.draw(&PathElement::new(
+        vec![(m, 4), (w as i32 - m, 4)],
+        BLACK.mix(0.3),
+    ))?;
+    let style = (FONT, CAPTION_PX)
+        .into_font()
+        .color(&BLACK.mix(0.8))
+        .pos(Pos::new(HPos::Left, VPos::Top));
+    for (i, line) in lines.iter().enumerate() {
+        let y = m + i as i32 * CAPTION_LINE_PX as i32;
+        area.draw(&Text::new(line.clone(), (m, y), style.clone()))?;
+    }
+    Ok(())
 }
 
 /// The area below `title`, written across the top of `root` (cut short
@@ -142,6 +221,21 @@ mod tests {
         assert_eq!(tick(-45.0), "-45");
         assert_eq!(tick(0.001), "0.001");
         assert_eq!(tick(1e-4), "1e-4");
+    }
+
+    #[test]
+    fn captions_wrap_at_spaces_within_the_width() {
+        let caption = "acsr-240-40, span 372 m, tension 17280 N (20 % RTS), limit 150 µε pp";
+        let lines = caption_lines(caption, 200);
+        assert!(lines.len() > 1, "{lines:?}");
+        assert_eq!(lines.join(" "), caption);
+        assert!(lines
+            .iter()
+            .all(|l| text_width_px(l, CAPTION_PX) <= 200 || !l.contains(' ')));
+        assert!(caption_lines("  ", 200).is_empty());
+        // A line ends after a clause rather than between a number and its unit.
+        let lines = caption_lines("aaaa aaaa aaaa, bbbb 1.10 m", 170);
+        assert_eq!(lines, ["aaaa aaaa aaaa,", "bbbb 1.10 m"]);
     }
 
     #[test]

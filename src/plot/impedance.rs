@@ -3,7 +3,7 @@
 //! so that a resonance reads straight down the three panels.
 
 use super::axis::{plottable, Axis, AxisRule};
-use super::canvas::{render, titled, PALETTE};
+use super::canvas::{render_captioned, titled, PALETTE};
 use super::panel::{draw_panel, Marker, Panel, Series};
 use crate::fem::impedance::ImpedancePoint;
 
@@ -17,8 +17,8 @@ const MARKED_BELOW: usize = 40;
 /// axes, turn logarithmic when their data span a factor of 20 or more (the
 /// usual geometric frequency sweep), linear otherwise; phase is always
 /// linear. Non-finite values are skipped; a panel with nothing left says
-/// "no data".
-pub fn impedance_svg(points: &[ImpedancePoint], title: &str) -> String {
+/// "no data". `caption` (the damper and the sweep) goes under the panels.
+pub fn impedance_svg(points: &[ImpedancePoint], title: &str, caption: &str) -> String {
     let mut points: Vec<&ImpedancePoint> = points
         .iter()
         .filter(|p| plottable(p.frequency_hz))
@@ -53,7 +53,7 @@ pub fn impedance_svg(points: &[ImpedancePoint], title: &str) -> String {
         panel("phase (deg)", x.clone(), phase_y, phase, 1),
         panel("power at 0.1 m/s (W)", x, power_y, power, 2),
     ];
-    render(900, 960, |root| {
+    render_captioned(900, 960, caption, |root| {
         let area = titled(root, title)?;
         for (sub, p) in area.split_evenly((panels.len(), 1)).iter().zip(&panels) {
             draw_panel(sub, p)?;
@@ -94,6 +94,7 @@ fn panel(
             points,
         }],
         hlines: Vec::new(),
+        vlines: Vec::new(),
         band: None,
         legend: false,
         note,

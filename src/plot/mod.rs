@@ -3,6 +3,10 @@
 //! impedance, the amplitude envelope along the span and the optimiser's
 //! designs side by side.
 //!
+//! Every plot carries a caption under it naming the case (conductor, span,
+//! tension, dampers, limit), built once by the operations layer, so that a
+//! picture filed on its own still says what it shows.
+//!
 //! Every plot is a pure function from results to SVG text; writing files or
 //! answering `image/svg+xml` is the caller's business. Bad numbers (NaN, ∞)
 //! are skipped point by point, and a plot with nothing left still returns a
@@ -25,6 +29,6 @@ mod panel;
 mod response;
 
 pub use bars::ratio_bars_svg;
-pub use envelope::envelope_svg;
+pub use envelope::{envelope_svg, EndZonePlot, EnvelopePlot, Mark, MarkKind};
 pub use impedance::impedance_svg;
 pub use response::response_svg;

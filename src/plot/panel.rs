@@ -1,7 +1,11 @@
 //! One chart panel: axes with ticks and descriptions, line series with
-//! markers, horizontal reference lines, an optional shaded band, a legend to
-//! the right of the plotting area and an optional note ("no data") in its
-//! centre. The response, impedance and envelope plots are all made of these.
+//! markers, horizontal reference lines, vertical marks (a clamp, a damper)
+//! labelled at their top, an optional shaded band, a legend to the right of
+//! the plotting area and an optional note ("no data") in its centre. The
+//! response, impedance and envelope plots are all made of these.
+//!
+//! With a legend, a reference line's label is a legend row rather than text
+//! on the line: written on the line it sat under the curves that cross it.
 
 use super::axis::{log_ticks, plottable, Axis};
 use super::canvas::{shorten, text_width_px, tick, Area, DrawResult, DESC_PX, FONT, LABEL_PX};
@@ -41,13 +45,31 @@ pub(crate) struct Series {
     pub points: Vec<(f64, f64)>,
 }
 
-/// A horizontal line across the panel with its label at the right end.
+/// A horizontal line across the panel.
 pub(crate) struct HLine {
     pub y: f64,
     pub color: RGBColor,
     pub width: u32,
-    /// Drawn above the line's right end; none when empty.
+    /// A legend row when the panel has a legend, else drawn above the line's
+    /// right end; none when empty.
     pub label: String,
+}
+
+/// A vertical line across the panel at `x`, its label at the top beside it
+/// (staggered downward where labels would overlap).
+pub(crate) struct VLine {
+    pub x: f64,
+    pub color: RGBColor,
+    pub dashed: bool,
+    pub label: String,
+}
+
+/// One legend row: a line sample, with the series' marker if it has one.
+struct LegendEntry {
+    label: String,
+    color: RGBColor,
+    width: u32,
+    marker: Option<Marker>,
 }
 
 /// A shaded region between two curves sharing their abscissae.
@@ -64,21 +86,46 @@ pub(crate) struct Panel<'a> {
     pub y: Axis,
     pub series: Vec<Series>,
     pub hlines: Vec<HLine>,
+    pub vlines: Vec<VLine>,
     pub band: Option<Band>,
     pub legend: bool,
     pub note: Option<&'a str>,
 }
 
 impl Panel<'_> {
+    /// The legend's rows: every series, then every labelled reference line.
+    fn legend_entries(&self) -> Vec<LegendEntry> {
+        if !self.legend {
+            return Vec::new();
+        }
+        let series = self.series.iter().map(|s| LegendEntry {
+            label: shorten(&s.label, LEGEND_CHARS),
+            color: s.color,
+            width: 2,
+            marker: s.marker,
+        });
+        let lines = self
+            .hlines
+            .iter()
+            .filter(|l| !l.label.is_empty())
+            .map(|l| LegendEntry {
+                label: shorten(&l.label, LEGEND_CHARS),
+                color: l.color,
+                width: l.width,
+                marker: None,
+            });
+        series.chain(lines).collect()
+    }
+
     /// Pixels kept right of the plotting area for the legend.
     fn legend_width(&self) -> u32 {
-        if !self.legend || self.series.is_empty() {
+        let entries = self.legend_entries();
+        if entries.is_empty() {
             return 0;
         }
-        let widest = self
-            .series
+        let widest = entries
             .iter()
-            .map(|s| text_width_px(&shorten(&s.label, LEGEND_CHARS), LABEL_PX))
+            .map(|e| text_width_px(&e.label, LABEL_PX))
             .max()
             .unwrap_or(0);
         widest + 80
@@ -156,7 +203,7 @@ where
             [(x_range.start, y), (x_range.end, y)],
             line.color.stroke_width(line.width),
         ))?;
-        if line.label.is_empty() {
+        if line.label.is_empty() || p.legend {
             continue;
         }
         let style = (FONT, LABEL_PX)
@@ -176,11 +223,14 @@ where
         }
     }
 
-    if p.legend && !p.series.is_empty() {
+    draw_vlines(&mut chart, p)?;
+
+    let entries = p.legend_entries();
+    if !entries.is_empty() {
         let plot = chart.plotting_area();
         let (w, _) = plot.dim_in_pixel();
         let (x, y) = plot.get_base_pixel();
-        draw_legend(area, in_area(area, (x + w as i32, y)), &p.series)?;
+        draw_legend(area, in_area(area, (x + w as i32, y)), &entries)?;
     }
 
     if let Some(note) = p.note {
@@ -225,22 +275,91 @@ where
     Ok(())
 }
 
+/// Each vertical mark as a line over the plot's height, its label at the
+/// top: right of the line, or left of it near the right edge, one row lower
+/// whenever it would run into the label before it.
+fn draw_vlines<X, Y>(
+    chart: &mut ChartContext<'_, SVGBackend<'_>, Cartesian2d<X, Y>>,
+    p: &Panel,
+) -> DrawResult
+where
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
+{
+    let (x_range, y_range) = (p.x.range(), p.y.range());
+    let mut marks: Vec<&VLine> = p
+        .vlines
+        .iter()
+        .filter(|v| plottable(v.x) && x_range.contains(&v.x))
+        .collect();
+    marks.sort_by(|a, b| a.x.total_cmp(&b.x));
+    for mark in &marks {
+        let ends = [(mark.x, y_range.start), (mark.x, y_range.end)];
+        let style = mark.color.stroke_width(2);
+        if mark.dashed {
+            chart.draw_series(DashedLineSeries::new(ends, 6, 4, style))?;
+        } else {
+            chart.draw_series(LineSeries::new(ends, style))?;
+        }
+    }
+    let plot = chart.plotting_area();
+    let right_px = plot.get_pixel_range().0.end;
+    let row_px = LABEL_PX as i32 + 4;
+    let mut row_ends: Vec<i32> = Vec::new();
+    for mark in marks.iter().filter(|m| !m.label.is_empty()) {
+        let (px, _) = plot.map_coordinate(&(mark.x, y_range.end));
+        let width = text_width_px(&mark.label, LABEL_PX) as i32;
+        let left = px + width + 10 > right_px;
+        let (from, to) = if left {
+            (px - width - 8, px)
+        } else {
+            (px, px + width + 8)
+        };
+        let row = row_ends
+            .iter()
+            .position(|&end| end < from)
+            .unwrap_or(row_ends.len());
+        if row == row_ends.len() {
+            row_ends.push(to);
+        } else {
+            row_ends[row] = to;
+        }
+        let (h, dx) = if left {
+            (HPos::Right, -4)
+        } else {
+            (HPos::Left, 4)
+        };
+        let text = (FONT, LABEL_PX)
+            .into_font()
+            .color(&mark.color)
+            .pos(Pos::new(h, VPos::Top));
+        let top = 4 + row_px * row as i32;
+        let ground = if left {
+            [(-width - 6, top - 1), (-2, top + row_px - 3)]
+        } else {
+            [(2, top - 1), (width + 6, top + row_px - 3)]
+        };
+        plot.draw(
+            &(EmptyElement::at((mark.x, y_range.end))
+                + Rectangle::new(ground, WHITE.mix(0.85).filled())
+                + Text::new(mark.label.clone(), (dx, top), text)),
+        )?;
+    }
+    Ok(())
+}
+
 /// The legend, in the margin right of the plotting area. Drawn by hand on the
 /// panel's area: plotters clips every element to the area it is drawn on, so
 /// its own legend would have to sit inside the plotting area, over the data.
-fn draw_legend(area: &Area, plot_right_top: (i32, i32), series: &[Series]) -> DrawResult {
+fn draw_legend(area: &Area, plot_right_top: (i32, i32), entries: &[LegendEntry]) -> DrawResult {
     let (x0, y0) = (plot_right_top.0 + 16, plot_right_top.1 + 4);
-    let labels: Vec<String> = series
+    let widest = entries
         .iter()
-        .map(|s| shorten(&s.label, LEGEND_CHARS))
-        .collect();
-    let widest = labels
-        .iter()
-        .map(|l| text_width_px(l, LABEL_PX))
+        .map(|e| text_width_px(&e.label, LABEL_PX))
         .max()
         .unwrap_or(0) as i32;
     let row = LABEL_PX as i32 + 8;
-    let (w, h) = (widest + 54, row * series.len() as i32 + 8);
+    let (w, h) = (widest + 54, row * entries.len() as i32 + 8);
     area.draw(&Rectangle::new(
         [(x0, y0), (x0 + w, y0 + h)],
         WHITE.filled(),
@@ -249,23 +368,24 @@ fn draw_legend(area: &Area, plot_right_top: (i32, i32), series: &[Series]) -> Dr
         [(x0, y0), (x0 + w, y0 + h)],
         BLACK.mix(0.4),
     ))?;
-    for (i, (s, label)) in series.iter().zip(labels).enumerate() {
+    for (i, entry) in entries.iter().enumerate() {
         let at = (x0 + 8, y0 + 4 + row * i as i32 + row / 2);
-        draw_glyph(area, at, s.color, s.marker)?;
+        draw_glyph(area, at, entry)?;
         let style = (FONT, LABEL_PX)
             .into_font()
             .color(&BLACK)
             .pos(Pos::new(HPos::Left, VPos::Center));
-        area.draw(&Text::new(label, (at.0 + 38, at.1), style))?;
+        area.draw(&Text::new(entry.label.clone(), (at.0 + 38, at.1), style))?;
     }
     Ok(())
 }
 
-/// A legend sample at `at`: a short line with the series' marker on it.
-fn draw_glyph(area: &Area, at: (i32, i32), color: RGBColor, marker: Option<Marker>) -> DrawResult {
-    let line =
-        EmptyElement::at(at) + PathElement::new(vec![(0, 0), (28, 0)], color.stroke_width(2));
-    match marker {
+/// A legend sample at `at`: a short line with the entry's marker on it.
+fn draw_glyph(area: &Area, at: (i32, i32), entry: &LegendEntry) -> DrawResult {
+    let color = entry.color;
+    let line = EmptyElement::at(at)
+        + PathElement::new(vec![(0, 0), (28, 0)], color.stroke_width(entry.width));
+    match entry.marker {
         None => area.draw(&line)?,
         Some(Marker::Circle) => area.draw(&(line + Circle::new((14, 0), 4, color.filled())))?,
         Some(Marker::Triangle) => {

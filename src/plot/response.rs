@@ -2,7 +2,7 @@
 //! under the limit across the aeolian band, with and without dampers?".
 
 use super::axis::{plottable, Axis, AxisRule};
-use super::canvas::{render, titled, LIMIT, PALETTE};
+use super::canvas::{render_captioned, titled, LIMIT, PALETTE};
 use super::panel::{draw_panel, HLine, Marker, Panel, Series};
 use crate::aeolian::response::{ResonanceResult, SpanResponse};
 
@@ -12,8 +12,9 @@ const X_DESC: &str = "wind speed (m/s)";
 
 /// The worst counted clamp ratio at each resonance against its wind speed,
 /// one curve per `(label, response)` (e.g. "bare span", "with dampers"), with
-/// the limit (ratio 1) drawn as a red line labelled `limit_label` (e.g.
-/// "150 µε pp").
+/// the limit (ratio 1) drawn as a red line whose legend row reads "limit"
+/// and `limit_label` (e.g. "150 µε pp"), and `caption` (the case: conductor,
+/// span, tension, dampers, limit) under the plot.
 ///
 /// The ratio axis is linear from zero when the largest plotted ratio is less
 /// than 20 times the smallest positive one, logarithmic otherwise (a bare span
@@ -22,7 +23,7 @@ const X_DESC: &str = "wind speed (m/s)";
 /// the axis floor. Resonances without a counted clamp, or with a non-finite
 /// ratio or wind speed, are left out; with nothing left the frame is drawn
 /// with "no data".
-pub fn response_svg(series: &[(&str, &SpanResponse)], limit_label: &str) -> String {
+pub fn response_svg(series: &[(&str, &SpanResponse)], limit_label: &str, caption: &str) -> String {
     let curves: Vec<Series> = series
         .iter()
         .enumerate()
@@ -58,11 +59,12 @@ pub fn response_svg(series: &[(&str, &SpanResponse)], limit_label: &str) -> Stri
                 format!("limit {label}")
             },
         }],
+        vlines: Vec::new(),
         band: None,
         legend: true,
         note: empty.then_some("no data"),
     };
-    render(900, 540, |root| {
+    render_captioned(900, 540, caption, |root| {
         let area = titled(root, TITLE)?;
         draw_panel(&area, &panel)
     })

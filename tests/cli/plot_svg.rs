@@ -7,7 +7,10 @@ use stockbridge::aeolian::response::{
     ClampId, ClampKind, ClampResult, DamperSide, ResonanceResult, SpanResponse,
 };
 use stockbridge::fem::impedance::{Impedance, ImpedancePoint};
-use stockbridge::plot::{envelope_svg, impedance_svg, ratio_bars_svg, response_svg};
+use stockbridge::plot::{
+    envelope_svg, impedance_svg, ratio_bars_svg, response_svg, EndZonePlot, EnvelopePlot, Mark,
+    MarkKind,
+};
 
 fn clamp(location: ClampId, ratio: f64, counted: bool) -> ClampResult {
     ClampResult {
@@ -148,6 +151,7 @@ fn response_plot_is_well_formed_and_labelled() {
     let svg = response_svg(
         &[("bare span", &bare), ("with dampers", &damped)],
         "150 µε pp",
+        "a caption",
     );
     assert_well_formed(&svg);
     for text in [
@@ -173,6 +177,7 @@ fn response_plot_draws_one_line_per_series_in_its_own_colour() {
             ("two per end", &third),
         ],
         "limit",
+        "a caption",
     );
     // Five resonances each: the data lines; the limit and legend samples have two points.
     let lines: Vec<_> = polylines(&svg)
@@ -195,7 +200,7 @@ fn response_plot_uses_the_worst_counted_clamp() {
         resonance(2.0, &[(0.6, true), (0.4, true)]),
         resonance(3.0, &[(0.7, true)]),
     ]);
-    let svg = response_svg(&[("span", &span)], "150 µε pp");
+    let svg = response_svg(&[("span", &span)], "150 µε pp", "a caption");
     assert_well_formed(&svg);
     assert!(!svg.contains("log scale"));
     assert!(!svg.contains(">\n50\n<"));
@@ -214,6 +219,7 @@ fn response_axis_turns_log_when_ratios_span_twenty() {
     let svg = response_svg(
         &[("bare span", &bare), ("with dampers", &quiet)],
         "150 µε pp",
+        "a caption",
     );
     assert_well_formed(&svg);
     assert!(svg.contains("worst strain / limit (log scale)"));
@@ -229,19 +235,20 @@ fn response_axis_turns_log_when_ratios_span_twenty() {
 #[test]
 fn labels_are_escaped() {
     let bare = bare();
-    let svg = response_svg(&[("a <&> \"label\"", &bare)], "<&> pp");
+    let svg = response_svg(&[("a <&> \"label\"", &bare)], "<&> pp", "case <&>");
     assert_well_formed(&svg);
     assert!(svg.contains("a &lt;&amp;&gt; &quot;label&quot;"));
     assert!(svg.contains("limit &lt;&amp;&gt; pp"));
+    assert!(svg.contains("case &lt;&amp;&gt;"));
     assert!(!svg.contains("<&>"));
 
-    let svg = impedance_svg(&[], "damper <&>");
+    let svg = impedance_svg(&[], "damper <&>", "a caption");
     assert_well_formed(&svg);
     assert!(svg.contains("damper &lt;&amp;&gt;"));
-    let svg = envelope_svg(&[], &[], "span <&>");
+    let svg = span_envelope(&[], &[], "span <&>");
     assert_well_formed(&svg);
     assert!(svg.contains("span &lt;&amp;&gt;"));
-    let svg = ratio_bars_svg(&[("<&>".to_string(), 0.5)], 0.9, "designs <&>");
+    let svg = ratio_bars_svg(&[("<&>".to_string(), 0.5)], 0.9, "designs <&>", "a caption");
     assert_well_formed(&svg);
     assert!(svg.contains("designs &lt;&amp;&gt;"));
     assert!(!svg.contains("<&>"));
@@ -260,7 +267,7 @@ fn empty_responses_draw_a_frame_saying_no_data() {
         vec![("bare span", &nothing)],
         vec![("bare span", &uncounted), ("with dampers", &broken)],
     ] {
-        let svg = response_svg(&series, "150 µε pp");
+        let svg = response_svg(&series, "150 µε pp", "a caption");
         assert_well_formed(&svg);
         assert!(svg.contains("no data"));
         assert!(svg.contains("wind speed (m/s)"));
@@ -283,7 +290,7 @@ fn non_finite_resonances_are_skipped_point_by_point() {
     mixed.resonances[3].wind_speed_m_s = f64::INFINITY;
     mixed.resonances[5].clamps[0].ratio = 1e300;
     mixed.resonances[5].clamps[1].ratio = 1e300;
-    let svg = response_svg(&[("mixed", &mixed)], "limit");
+    let svg = response_svg(&[("mixed", &mixed)], "limit", "a caption");
     assert_well_formed(&svg);
     assert!(!svg.contains("NaN") && !svg.contains("inf"));
     let lines = polylines(&svg);
@@ -313,7 +320,7 @@ fn impedance_plot_has_magnitude_phase_and_power() {
             )
         })
         .collect();
-    let svg = impedance_svg(&points, "thesis-4r");
+    let svg = impedance_svg(&points, "thesis-4r", "a caption");
     assert_well_formed(&svg);
     for text in [
         "frequency (Hz)",
@@ -340,21 +347,32 @@ fn impedance_plot_survives_nan_zero_and_empty_input() {
         impedance(10.0, f64::NAN, f64::INFINITY),
         impedance(20.0, 30.0, -20.0),
     ];
-    let svg = impedance_svg(&points, "odd");
+    let svg = impedance_svg(&points, "odd", "a caption");
     assert_well_formed(&svg);
     assert!(!svg.contains("no data"));
-    let svg = impedance_svg(&[], "none");
+    let svg = impedance_svg(&[], "none", "a caption");
     assert_well_formed(&svg);
     assert_eq!(svg.matches("no data").count(), 3);
-    let svg = impedance_svg(&[impedance(12.0, 100.0, 30.0)], "one point");
+    let svg = impedance_svg(&[impedance(12.0, 100.0, 30.0)], "one point", "a caption");
     assert_well_formed(&svg);
+}
+
+/// The envelope plot of the span alone, without end zones.
+fn span_envelope(x_m: &[f64], amplitude_zp_m: &[f64], title: &str) -> String {
+    envelope_svg(&EnvelopePlot {
+        title,
+        caption: "a caption",
+        span_x_m: x_m,
+        span_amplitude_zp_m: amplitude_zp_m,
+        ends: &[],
+    })
 }
 
 #[test]
 fn envelope_plot_draws_the_band_and_skips_bad_pairs() {
     let x: Vec<f64> = (0..=100).map(|i| i as f64 * 3.72).collect();
     let a: Vec<f64> = x.iter().map(|x| 0.004 * (x / 9.3).sin().abs()).collect();
-    let svg = envelope_svg(&x, &a, "envelope at 12.3 Hz");
+    let svg = span_envelope(&x, &a, "envelope at 12.3 Hz");
     assert_well_formed(&svg);
     for text in [
         "position along the span (m)",
@@ -365,18 +383,78 @@ fn envelope_plot_draws_the_band_and_skips_bad_pairs() {
     }
     assert!(svg.contains("<polygon"));
 
-    let svg = envelope_svg(
+    let svg = span_envelope(
         &[0.0, 1.0, f64::NAN, 3.0],
         &[0.001, f64::INFINITY, 0.002],
         "short",
     );
     assert_well_formed(&svg);
     assert!(!svg.contains("no data"));
-    let svg = envelope_svg(&[1.0, 2.0], &[0.0, 0.0], "still");
+    let svg = span_envelope(&[1.0, 2.0], &[0.0, 0.0], "still");
     assert_well_formed(&svg);
-    let svg = envelope_svg(&[f64::NAN], &[0.001], "nothing");
+    let svg = span_envelope(&[f64::NAN], &[0.001], "nothing");
     assert_well_formed(&svg);
     assert!(svg.contains("no data"));
+}
+
+#[test]
+fn envelope_plot_has_a_panel_per_end_zone_with_every_mark() {
+    let x: Vec<f64> = (0..=100).map(|i| i as f64 * 3.72).collect();
+    let a = vec![0.0004; x.len()];
+    let d: Vec<f64> = (0..=200).map(|i| i as f64 * 0.011).collect();
+    let w: Vec<f64> = d.iter().map(|d| 0.0004 * (d / 0.36).sin().abs()).collect();
+    let mark = |distance_m: f64, label: &str, kind| Mark {
+        distance_m,
+        label: label.to_string(),
+        kind,
+    };
+    let a_marks = vec![
+        mark(0.0, "suspension clamp", MarkKind::SuspensionClamp),
+        mark(0.57, "D1 0.57 m", MarkKind::Damper),
+        mark(0.62, "D3 0.62 m", MarkKind::Damper),
+    ];
+    let b_marks = vec![
+        mark(0.0, "suspension clamp", MarkKind::SuspensionClamp),
+        mark(1.1, "D2 1.10 m", MarkKind::Damper),
+    ];
+    let ends = [
+        EndZonePlot {
+            end: "end A",
+            distance_m: &d,
+            deflection_zp_m: &w,
+            marks: &a_marks,
+        },
+        EndZonePlot {
+            end: "end B",
+            distance_m: &[],
+            deflection_zp_m: &[],
+            marks: &b_marks,
+        },
+    ];
+    let svg = envelope_svg(&EnvelopePlot {
+        title: "at 59.13 Hz",
+        caption: "conductor acsr-240-40; limit 150 µε pp",
+        span_x_m: &x,
+        span_amplitude_zp_m: &a,
+        ends: &ends,
+    });
+    assert_well_formed(&svg);
+    for text in [
+        "end A, from its clamp",
+        "end B, from its clamp",
+        "distance from the end A clamp (m)",
+        "distance from the end B clamp (m)",
+        "|w|, zero-to-peak (mm)",
+        "D1 0.57 m",
+        "D2 1.10 m",
+        "D3 0.62 m",
+        "conductor acsr-240-40; limit 150 µε pp",
+    ] {
+        assert!(svg.contains(text), "missing {text:?}");
+    }
+    assert_eq!(svg.matches(">\nsuspension clamp\n<").count(), 2, "{svg}");
+    // End B has marks but no curve.
+    assert_eq!(svg.matches("no data").count(), 1);
 }
 
 #[test]
@@ -388,7 +466,7 @@ fn ratio_bars_show_every_design_with_limit_and_margin() {
         ("broken".to_string(), f64::NAN),
         ("silent".to_string(), 0.0),
     ];
-    let svg = ratio_bars_svg(&items, 0.9, "designs");
+    let svg = ratio_bars_svg(&items, 0.9, "designs", "a caption");
     assert_well_formed(&svg);
     for text in [
         "1 per end",
@@ -405,12 +483,12 @@ fn ratio_bars_show_every_design_with_limit_and_margin() {
     }
 
     for no_margin in [f64::NAN, 1.0, 0.0] {
-        let svg = ratio_bars_svg(&items, no_margin, "no margin");
+        let svg = ratio_bars_svg(&items, no_margin, "no margin", "a caption");
         assert_well_formed(&svg);
         assert!(!svg.contains("margin ="));
     }
 
-    let svg = ratio_bars_svg(&[], 0.9, "empty");
+    let svg = ratio_bars_svg(&[], 0.9, "empty", "a caption");
     assert_well_formed(&svg);
     assert!(svg.contains("no data"));
 }
