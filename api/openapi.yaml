@@ -68,10 +68,23 @@ paths:
       operationId: response
       summary: Aeolian response over the wind band, with the strain ratio at every clamp.
       description: |
-        JSON by default; an SVG plot of strain against wind speed with
-        `?format=svg` or `Accept: image/svg+xml`.
+        JSON by default; an SVG plot with `?format=svg` or `Accept:
+        image/svg+xml`: the worst strain ratio against wind speed (bare span
+        and with the dampers), or with `?plot=envelope` the amplitude
+        envelope along the span at the worst frequency with a panel for each
+        end zone (|w| from the clamp past the dampers, the clamp and every
+        damper marked). Every plot carries a caption naming the case
+        (conductor, span, tension, dampers, limit).
       parameters:
         - $ref: '#/components/parameters/Format'
+        - name: plot
+          in: query
+          description: |
+            Which plot an SVG answer draws: `strain` (the default) or
+            `envelope`. Checked on every request, JSON or SVG; any other
+            value is a 400 naming `plot`. A JSON answer is the same whatever
+            it says.
+          schema: {type: string, enum: [strain, envelope], default: strain}
       requestBody:
         required: true
         content:
@@ -212,14 +225,33 @@ paths:
       tags: [optimisation]
       operationId: getOptimisation
       summary: Status, progress and (once succeeded) result of a job.
+      description: |
+        JSON by default. With `?format=svg` or `Accept: image/svg+xml`, a
+        succeeded job answers the bar chart of its result instead: the
+        judged worst ratio of each count's best design and of each rule of
+        thumb, coloured against the margin and the limit, with a legend and
+        the case's caption. Any other job has no result to draw: 409.
+      parameters:
+        - $ref: '#/components/parameters/Format'
       responses:
         '200':
-          description: The job.
+          description: The job, or the bar chart of its result.
           content:
             application/json:
               schema: {$ref: '#/components/schemas/Job'}
+            image/svg+xml:
+              schema:
+                type: string
+                description: An SVG document.
+        '400': {$ref: '#/components/responses/Malformed'}
         '401': {$ref: '#/components/responses/Unauthorized'}
         '404': {$ref: '#/components/responses/NotFound'}
+        '409':
+          description: An SVG was asked for and the job has not succeeded (queued, running, failed or cancelled).
+          content:
+            application/problem+json:
+              schema: {$ref: '#/components/schemas/Problem'}
+        '500': {$ref: '#/components/responses/Internal'}
         '503': {$ref: '#/components/responses/Unavailable'}
     delete:
       tags: [optimisation]

@@ -10,16 +10,16 @@
 
 use super::limits::admit;
 use super::problem::Problem;
-use super::routes::{AppState, Body};
+use super::routes::{svg_response, wants_svg, AppState, Body};
 use super::store::{
     rfc3339_utc, Cancelled, Inserted, JobError, JobRecord, JobStatus, ListQuery, NewJob,
 };
 use super::worker::store_call;
 use crate::input::FieldError;
-use crate::operations::PreparedOptimisation;
+use crate::operations::{stored_optimisation_svg, PreparedOptimisation};
 use crate::optimise::control::Progress;
 use axum::extract::{Path, Query, State};
-use axum::http::{header, HeaderMap, HeaderName, HeaderValue, StatusCode};
+use axum::http::{header, HeaderMap, HeaderName, HeaderValue, StatusCode, Uri};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
 use serde::{Deserialize, Serialize};
@@ -168,16 +168,45 @@ pub async fn submit(
     }
 }
 
-/// `GET /v1/optimisations/{id}`
+/// `GET /v1/optimisations/{id}`: the job, or with `?format=svg` (or
+/// `Accept: image/svg+xml`) the bar chart of its result.
 pub async fn get(
     State(state): State<AppState>,
     Path(id): Path<String>,
+    headers: HeaderMap,
+    uri: Uri,
 ) -> Result<Response, Problem> {
+    let svg = wants_svg(&headers, &uri)?;
     let lookup = id.clone();
-    match store_call(&state.jobs.store, move |s| s.get(&lookup)).await? {
-        Some(job) => Ok(Json(view(job, true)).into_response()),
-        None => Err(Problem::not_found(format!("no optimisation job {id}"))),
+    let Some(job) = store_call(&state.jobs.store, move |s| s.get(&lookup)).await? else {
+        return Err(Problem::not_found(format!("no optimisation job {id}")));
+    };
+    if svg {
+        bar_chart(job).map(svg_response)
+    } else {
+        Ok(Json(view(job, true)).into_response())
     }
+}
+
+/// The bar chart of a succeeded job, drawn from its stored request and
+/// result; any other job has no result to draw: 409, as cancelling a
+/// finished job is.
+fn bar_chart(job: JobRecord) -> Result<String, Problem> {
+    let result = match (job.status, &job.result) {
+        (JobStatus::Succeeded, Some(result)) => result,
+        (status, _) => {
+            return Err(Problem::conflict(format!(
+                "job {} has status {status}; its bar chart exists once it has succeeded",
+                job.id
+            )))
+        }
+    };
+    stored_optimisation_svg(&job.request, result).map_err(|e| {
+        Problem::internal(format!(
+            "the stored result of job {} cannot be drawn: {e}",
+            job.id
+        ))
+    })
 }
 
 /// `DELETE /v1/optimisations/{id}`: cancel a queued or running job.

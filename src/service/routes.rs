@@ -140,8 +140,10 @@ struct FormatQuery {
     format: Option<String>,
 }
 
-/// SVG if `?format=svg`, or if `Accept` names `image/svg+xml` and no format is given.
-fn wants_svg(headers: &HeaderMap, uri: &Uri) -> Result<bool, Problem> {
+/// SVG if `?format=svg`, or if `Accept` names `image/svg+xml` and no format
+/// is given. Only `image/svg+xml` in `Accept` is read: other media types
+/// (`text/plain`) are left for answers still to come, and give JSON today.
+pub(crate) fn wants_svg(headers: &HeaderMap, uri: &Uri) -> Result<bool, Problem> {
     let Query(q) = Query::<FormatQuery>::try_from_uri(uri)
         .map_err(|e| Problem::bad_request(format!("query string: {}", e.body_text())))?;
     match q.format.as_deref() {
@@ -158,6 +160,34 @@ fn wants_svg(headers: &HeaderMap, uri: &Uri) -> Result<bool, Problem> {
     }
 }
 
+/// Which picture `POST /v1/response` draws when an SVG is asked for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum ResponsePlot {
+    /// Worst strain ratio against wind speed, bare span and with the dampers.
+    Strain,
+    /// The amplitude envelope along the span and in each end zone.
+    Envelope,
+}
+
+#[derive(Deserialize)]
+struct PlotQuery {
+    plot: Option<String>,
+}
+
+/// `?plot=strain|envelope` (default strain). Checked whatever the format,
+/// so a misspelt plot is a 400 rather than a silent strain plot.
+fn chosen_plot(uri: &Uri) -> Result<ResponsePlot, Problem> {
+    let Query(q) = Query::<PlotQuery>::try_from_uri(uri)
+        .map_err(|e| Problem::bad_request(format!("query string: {}", e.body_text())))?;
+    match q.plot.as_deref() {
+        None | Some("strain") => Ok(ResponsePlot::Strain),
+        Some("envelope") => Ok(ResponsePlot::Envelope),
+        Some(other) => Err(Problem::bad_request(format!(
+            "plot must be \"strain\" or \"envelope\", got {other:?}"
+        ))),
+    }
+}
+
 async fn response(
     State(state): State<AppState>,
     headers: HeaderMap,
@@ -165,10 +195,11 @@ async fn response(
     Body(body): Body,
 ) -> Result<Response, Problem> {
     let svg = wants_svg(&headers, &uri)?;
+    let plot = chosen_plot(&uri)?;
     let limits = state.limits.clone();
     let wanted = ResponseOutputs {
-        strain_svg: svg,
-        envelope_svg: false,
+        strain_svg: svg && plot == ResponsePlot::Strain,
+        envelope_svg: svg && plot == ResponsePlot::Envelope,
     };
     let run = state
         .compute
@@ -176,14 +207,18 @@ async fn response(
             Ok(admit::<PreparedResponse>(&body, &limits)?.compute(wanted)?)
         })
         .await??;
-    match run.strain_svg() {
+    let picture = match plot {
+        ResponsePlot::Strain => run.strain_svg(),
+        ResponsePlot::Envelope => run.envelope_svg(),
+    };
+    match picture {
         Some(picture) => Ok(svg_response(picture)),
         None => Ok(Json(run.into_answer()).into_response()),
     }
 }
 
 /// An SVG document as an `image/svg+xml` answer.
-fn svg_response(picture: String) -> Response {
+pub(crate) fn svg_response(picture: String) -> Response {
     (
         [(
             header::CONTENT_TYPE,

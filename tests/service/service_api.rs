@@ -358,3 +358,53 @@ fn response_answers_json_or_svg_on_request() {
         plot.body
     );
 }
+
+#[test]
+fn response_draws_the_envelope_plot_on_request() {
+    let dir = TempDir::new();
+    let server = Server::start(&dir, &[]);
+    let body = repo_file("api/examples/response.json");
+    let envelope = server.post("/v1/response?format=svg&plot=envelope", &body);
+    assert_eq!(envelope.status, 200, "{}", envelope.body);
+    assert_eq!(envelope.header("content-type"), Some("image/svg+xml"));
+    for text in [
+        "Amplitude along the span",
+        "end A, from its clamp",
+        "end B, from its clamp",
+        "\nD1 1.10 m\n",
+        "\nD2 1.10 m\n",
+        "conductor acsr-240-40",
+        "limit 150 µε pp",
+    ] {
+        assert!(envelope.body.contains(text), "missing {text:?}");
+    }
+    let by_accept = server.send(
+        "POST",
+        "/v1/response?plot=envelope",
+        &[
+            ("accept", "image/svg+xml"),
+            ("content-type", "application/json"),
+        ],
+        Some(&body),
+    );
+    assert_eq!(by_accept.body, envelope.body);
+    // The default plot is the strain plot, also when named.
+    let strain = server.post("/v1/response?format=svg&plot=strain", &body);
+    assert!(strain.body.contains("bare span"), "{}", strain.body);
+    assert_eq!(
+        strain.body,
+        server.post("/v1/response?format=svg", &body).body
+    );
+    // JSON stays JSON whatever plot is named.
+    let json = server.post("/v1/response?plot=envelope", &body);
+    assert_eq!(json.header("content-type"), Some("application/json"));
+    assert!(json.json()["worst"]["ratio"].is_number());
+
+    let p = assert_problem(
+        &server.post("/v1/response?format=svg&plot=envelop", &body),
+        400,
+    );
+    let detail = p["detail"].as_str().unwrap();
+    assert!(detail.contains("plot") && detail.contains("envelop"), "{p}");
+    assert_problem(&server.post("/v1/response?plot=bars", &body), 400);
+}

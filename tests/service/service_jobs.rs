@@ -363,3 +363,46 @@ fn a_queued_job_survives_kill_9() {
     let after = server.wait_job(&href, Duration::from_secs(300), finished);
     assert_eq!(after["id"], job["id"]);
 }
+
+#[test]
+fn a_succeeded_job_answers_its_bar_chart_as_svg() {
+    let dir = TempDir::new();
+    let server = Server::start(&dir, &[]);
+    assert_problem(&server.get("/v1/optimisations/no-such-job?format=svg"), 404);
+    // A job cancelled before it finished has no result to draw.
+    let (cancelled, _) = submitted(&server, &small_optimisation());
+    let c = server.delete(&cancelled);
+    assert_eq!(c.status, 200, "{}", c.body);
+    let p = assert_problem(&server.get(&format!("{cancelled}?format=svg")), 409);
+    assert!(p["detail"].as_str().unwrap().contains("cancelled"), "{p}");
+
+    let (href, _) = submitted(&server, &small_optimisation());
+    let done = server.wait_job(&href, Duration::from_secs(120), finished);
+    assert_eq!(done["status"], "succeeded", "{done}");
+    let chart = server.get(&format!("{href}?format=svg"));
+    assert_eq!(chart.status, 200, "{}", chart.body);
+    assert_eq!(chart.header("content-type"), Some("image/svg+xml"));
+    assert!(chart.body.starts_with("<svg"), "{}", chart.body);
+    for text in [
+        "optimised, 0 + 0 dampers",
+        "optimised, 1 + 1 dampers",
+        "within the margin",
+        "over the limit",
+        "conductor acsr-240-40",
+        "limit 150 µε pp",
+    ] {
+        assert!(chart.body.contains(text), "missing {text:?}");
+    }
+    let by_accept = server.send("GET", &href, &[("accept", "image/svg+xml")], None);
+    assert_eq!(by_accept.body, chart.body);
+    // JSON by default, and when forced over Accept.
+    let json = server.send(
+        "GET",
+        &format!("{href}?format=json"),
+        &[("accept", "image/svg+xml")],
+        None,
+    );
+    assert_eq!(json.header("content-type"), Some("application/json"));
+    assert_eq!(json.json()["status"], "succeeded");
+    assert_problem(&server.get(&format!("{href}?format=png")), 400);
+}
