@@ -1,5 +1,6 @@
-//! The command line as a user meets it, and the SVG plots it writes. One
-//! test binary for the group.
+//! The command line as a user meets it, and the SVG plots it writes (as SVG
+//! text, and rendered to pixels). One test binary for the group.
 
 mod cli;
+mod plot_png;
 mod plot_svg;
