@@ -5,13 +5,18 @@
 //! (two independent computations: a quadrature along the span and the end
 //! models' finite elements); refining the frequency grid moves the worst
 //! ratio by less than 1 %; a span too short for two end models is answered by
-//! the modal model, which says so.
+//! the modal model, which says so. The end zones the envelope picture draws
+//! are the report's own numbers (|w| at 89 mm is half the suspension clamp's
+//! y_b) and, past the dampers, reach the envelope's loop amplitude there.
 
 use crate::common::*;
+use std::f64::consts::PI;
+use stockbridge::aeolian::response::ClampId;
 use stockbridge::aeolian::settings::{AeolianSettings, WaveConvention};
 use stockbridge::aeolian::travelling::{band_grid, TravellingWaveModel};
 use stockbridge::fem::mesh::MeshSpec;
-use stockbridge::model::Span;
+use stockbridge::fem::waves::wavenumbers;
+use stockbridge::model::{End, Span};
 
 fn with_thesis_dampers(length_m: f64, rts: f64, distance_m: f64) -> Span {
     let mut span = acsr_240_40_span(length_m, rts);
@@ -158,4 +163,66 @@ fn matched_damper_grades_the_envelope_toward_the_ends() {
         lm.worst_ratio(),
         en.worst_ratio()
     );
+}
+
+/// The end zones are the end models' fields at the balance's amplitudes:
+/// 89 mm from each clamp |w| is half the suspension clamp's y_b (pp) of the
+/// report at the same frequency, and over a loop past the damper the largest
+/// |w| is the envelope's loop amplitude a⁺ + a⁻ at that end (measured:
+/// within 1e-6; the zone holds the arriving amplitude fixed over its few
+/// metres, where the envelope is graded by wind and self-damping, and its
+/// peak is sampled on a grid).
+#[test]
+fn end_zones_are_the_clamp_report_and_the_envelope_near_each_end() {
+    let span = with_thesis_dampers(372.0, 0.2, 1.1);
+    let settings = acsr_240_40_settings();
+    let spec = MeshSpec::for_frequency(settings.band_hz()[1]);
+    let model = TravellingWaveModel::new(&span, &spec).unwrap();
+    let c = &span.conductor;
+    for f in [15.0, 35.0, 59.0] {
+        let report = &model.response(&settings, &[f], &[1, 2]).unwrap().resonances[0];
+        let near_clamp = model.end_zones(&settings, f, [0.89; 2], 11).unwrap();
+        for (zone, end) in near_clamp.iter().zip([End::A, End::B]) {
+            let clamp = report
+                .clamps
+                .iter()
+                .find(|k| k.location == ClampId::Suspension(end))
+                .unwrap();
+            let w = zone.deflection_zp_m[1];
+            assert!(
+                rel_err(w, 0.5 * clamp.y_b_pp_m) < 1e-9,
+                "{f} Hz, {end:?}: |w(89 mm)| {w} vs y_b/2 {}",
+                0.5 * clamp.y_b_pp_m
+            );
+        }
+
+        let (k1, _) = wavenumbers(span.tension_n, c.ei_min_nm2, c.mass_kg_m, 2.0 * PI * f);
+        let loop_m = PI / k1;
+        let past_damper_m = 1.1 + 0.6;
+        let zones = model
+            .end_zones(&settings, f, [past_damper_m + 1.5 * loop_m; 2], 2001)
+            .unwrap();
+        let envelope = model.envelope(&settings, f).unwrap();
+        let at_end = [
+            envelope.amplitude_zp_m[0],
+            *envelope.amplitude_zp_m.last().unwrap(),
+        ];
+        assert!(
+            envelope.x_m[0].abs() < 1e-6 && (envelope.x_m.last().unwrap() - 372.0).abs() < 1e-6
+        );
+        for (zone, loop_zp_m) in zones.iter().zip(at_end) {
+            let peak = zone
+                .distance_m
+                .iter()
+                .zip(&zone.deflection_zp_m)
+                .filter(|(d, _)| **d >= past_damper_m)
+                .map(|(_, w)| *w)
+                .fold(0.0, f64::max);
+            assert!(
+                rel_err(peak, loop_zp_m) < 1e-5,
+                "{f} Hz, {:?}: zone peak {peak} vs envelope {loop_zp_m}",
+                zone.end
+            );
+        }
+    }
 }
