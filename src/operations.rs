@@ -23,7 +23,8 @@
 //!
 //! Requests are resolved by the input layer's loaders ([`input::load_case`],
 //! [`input::load_response`], [`input::load_optimisation`]); nothing here
-//! reads a JSON path.
+//! reads a JSON path. A stored optimisation result is read back only through
+//! a typed view of the fields its bar chart needs (`DesignBars`).
 
 use crate::aeolian::harmonic;
 use crate::aeolian::life::{fatigue_summary, FatigueSummary};
