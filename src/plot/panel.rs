@@ -276,8 +276,7 @@ where
 }
 
 /// Each vertical mark as a line over the plot's height, its label at the
-/// top: right of the line, or left of it near the right edge, one row lower
-/// whenever it would run into the label before it.
+/// top (placed by [`place_labels`]).
 fn draw_vlines<X, Y>(
     chart: &mut ChartContext<'_, SVGBackend<'_>, Cartesian2d<X, Y>>,
     p: &Panel,
@@ -303,49 +302,91 @@ where
         }
     }
     let plot = chart.plotting_area();
-    let right_px = plot.get_pixel_range().0.end;
-    let row_px = LABEL_PX as i32 + 4;
-    let mut row_ends: Vec<i32> = Vec::new();
-    for mark in marks.iter().filter(|m| !m.label.is_empty()) {
-        let (px, _) = plot.map_coordinate(&(mark.x, y_range.end));
-        let width = text_width_px(&mark.label, LABEL_PX) as i32;
-        let left = px + width + 10 > right_px;
-        let (from, to) = if left {
-            (px - width - 8, px)
-        } else {
-            (px, px + width + 8)
-        };
-        let row = row_ends
-            .iter()
-            .position(|&end| end < from)
-            .unwrap_or(row_ends.len());
-        if row == row_ends.len() {
-            row_ends.push(to);
-        } else {
-            row_ends[row] = to;
-        }
-        let (h, dx) = if left {
-            (HPos::Right, -4)
-        } else {
-            (HPos::Left, 4)
-        };
+    let labelled: Vec<&VLine> = marks.into_iter().filter(|m| !m.label.is_empty()).collect();
+    let top_px = |m: &VLine| plot.map_coordinate(&(m.x, y_range.end)).0;
+    let x_px: Vec<i32> = labelled.iter().map(|m| top_px(m)).collect();
+    let places = place_labels(&labelled, &x_px, plot.get_pixel_range().0.end);
+    for (mark, place) in labelled.iter().zip(places) {
+        let label = label_box(mark, place);
         let text = (FONT, LABEL_PX)
             .into_font()
             .color(&mark.color)
-            .pos(Pos::new(h, VPos::Top));
-        let top = 4 + row_px * row as i32;
-        let ground = if left {
-            [(-width - 6, top - 1), (-2, top + row_px - 3)]
-        } else {
-            [(2, top - 1), (width + 6, top + row_px - 3)]
-        };
+            .pos(Pos::new(label.anchor, VPos::Top));
         plot.draw(
             &(EmptyElement::at((mark.x, y_range.end))
-                + Rectangle::new(ground, WHITE.mix(0.85).filled())
-                + Text::new(mark.label.clone(), (dx, top), text)),
+                + Rectangle::new(label.ground, WHITE.mix(0.85).filled())
+                + Text::new(mark.label.clone(), label.at, text)),
         )?;
     }
     Ok(())
+}
+
+/// Where a mark's label goes: its row from the top, and which side of the line.
+#[derive(Debug, Clone, Copy)]
+struct LabelPlace {
+    row: usize,
+    left: bool,
+}
+
+/// Rows of one label height from the top of the plot.
+const MARK_ROW_PX: i32 = LABEL_PX as i32 + 4;
+
+/// Labels of marks at pixel columns `x_px` (ascending): right of the line,
+/// or left of it near the right edge `right_px`; each in the top row where
+/// it clears the label before it, else a new row lower.
+fn place_labels(marks: &[&VLine], x_px: &[i32], right_px: i32) -> Vec<LabelPlace> {
+    let mut row_ends: Vec<i32> = Vec::new();
+    marks
+        .iter()
+        .zip(x_px)
+        .map(|(mark, &px)| {
+            let width = text_width_px(&mark.label, LABEL_PX) as i32;
+            let left = px + width + 10 > right_px;
+            let (from, to) = if left {
+                (px - width - 8, px)
+            } else {
+                (px, px + width + 8)
+            };
+            let row = row_ends
+                .iter()
+                .position(|&end| end < from)
+                .unwrap_or(row_ends.len());
+            if row == row_ends.len() {
+                row_ends.push(to);
+            } else {
+                row_ends[row] = to;
+            }
+            LabelPlace { row, left }
+        })
+        .collect()
+}
+
+/// A mark's label in pixels from the mark's top end: its light ground (so
+/// that a curve under it does not strike it out), where the text starts and
+/// which way it is anchored.
+struct LabelBox {
+    ground: [(i32, i32); 2],
+    at: (i32, i32),
+    anchor: HPos,
+}
+
+fn label_box(mark: &VLine, place: LabelPlace) -> LabelBox {
+    let width = text_width_px(&mark.label, LABEL_PX) as i32;
+    let top = 4 + MARK_ROW_PX * place.row as i32;
+    let bottom = top + MARK_ROW_PX - 3;
+    if place.left {
+        LabelBox {
+            ground: [(-width - 6, top - 1), (-2, bottom)],
+            at: (-4, top),
+            anchor: HPos::Right,
+        }
+    } else {
+        LabelBox {
+            ground: [(2, top - 1), (width + 6, bottom)],
+            at: (4, top),
+            anchor: HPos::Left,
+        }
+    }
 }
 
 /// The legend, in the margin right of the plotting area. Drawn by hand on the
