@@ -391,7 +391,8 @@ pub struct ResponseRun {
     /// The worst resonance's envelope, when asked for (None inside: no
     /// counted clamp vibrates).
     envelope: Option<Option<EnvelopeData>>,
-    /// The case, as every picture names it.
+    /// The case, as every picture names it (empty when no picture is asked
+    /// for: the what-if answer stays as fast as it was).
     caption: String,
 }
 
@@ -416,8 +417,13 @@ impl PreparedResponse {
         } else {
             None
         };
+        let pictures = wanted.strain_svg || wanted.envelope_svg;
         Ok(ResponseRun {
-            caption: case_caption(&self.case, CaptionScope::Case),
+            caption: if pictures {
+                case_caption(&self.case, CaptionScope::Case)
+            } else {
+                String::new()
+            },
             answer: self.answer(damped, assumptions),
             bare,
             envelope,
