@@ -146,24 +146,50 @@ impl SpanResponse {
     pub fn worst_ratio(&self) -> f64 {
         self.worst.as_ref().map_or(0.0, |w| w.ratio)
     }
+
+    /// The row of `resonances` and the clamp that [`SpanResponse::worst`]
+    /// reports, for whatever else a reader needs of them (the clamp's
+    /// position, the balance's status).
+    pub fn worst_clamp(&self) -> Option<(usize, &ClampResult)> {
+        worst_clamp_of(&self.resonances)
+    }
 }
 
-fn worst_of(resonances: &[ResonanceResult]) -> Option<Worst> {
-    let mut best: Option<Worst> = None;
-    for r in resonances {
+/// The first row and clamp with the largest counted ratio.
+fn worst_clamp_of(resonances: &[ResonanceResult]) -> Option<(usize, &ClampResult)> {
+    let mut best: Option<(usize, &ClampResult)> = None;
+    for (i, r) in resonances.iter().enumerate() {
         for c in r.clamps.iter().filter(|c| c.counted) {
-            if best.as_ref().is_none_or(|b| c.ratio > b.ratio) {
-                best = Some(Worst {
-                    ratio: c.ratio,
-                    strain_pp_ue: c.strain_pp_ue,
-                    frequency_hz: r.frequency_hz,
-                    wind_speed_m_s: r.wind_speed_m_s,
-                    location: c.location,
-                });
+            if best.is_none_or(|(_, b)| c.ratio > b.ratio) {
+                best = Some((i, c));
             }
         }
     }
     best
+}
+
+fn worst_of(resonances: &[ResonanceResult]) -> Option<Worst> {
+    worst_clamp_of(resonances).map(|(i, c)| Worst {
+        ratio: c.ratio,
+        strain_pp_ue: c.strain_pp_ue,
+        frequency_hz: resonances[i].frequency_hz,
+        wind_speed_m_s: resonances[i].wind_speed_m_s,
+        location: c.location,
+    })
+}
+
+impl ResonanceResult {
+    /// The counted clamp with the largest ratio at this frequency (the first
+    /// of equals); None when no clamp counts.
+    pub fn worst_counted_clamp(&self) -> Option<&ClampResult> {
+        let mut best: Option<&ClampResult> = None;
+        for c in self.clamps.iter().filter(|c| c.counted) {
+            if best.is_none_or(|b| c.ratio > b.ratio) {
+                best = Some(c);
+            }
+        }
+        best
+    }
 }
 
 /// The vibration amplitude along the span at one frequency: loop amplitudes
@@ -315,6 +341,20 @@ pub(crate) fn damper_bending_pp(system: &System, q: &[Complex64], x_d: f64) -> [
 /// frequency of the worst counted ratio, largest first, with the largest
 /// loop amplitude there (where the harmonic balance starts).
 pub fn governing_frequencies(response: &SpanResponse, count: usize) -> Vec<(f64, f64)> {
+    governing_rows(response, count)
+        .into_iter()
+        .map(|i| {
+            let r = &response.resonances[i];
+            (r.frequency_hz, r.y_max_zp_m)
+        })
+        .collect()
+}
+
+/// Indices in `response.resonances` of the `count` governing frequencies:
+/// the local maxima over frequency of the worst counted ratio (a row
+/// vibrates, and is at least its neighbours), largest first. When anything
+/// vibrates, the first is the row [`SpanResponse::worst`] reports.
+pub fn governing_rows(response: &SpanResponse, count: usize) -> Vec<usize> {
     let worst: Vec<f64> = response
         .resonances
         .iter()
@@ -335,12 +375,6 @@ pub fn governing_frequencies(response: &SpanResponse, count: usize) -> Vec<(f64,
         })
         .collect();
     peaks.sort_by(|&a, &b| worst[b].total_cmp(&worst[a]));
+    peaks.truncate(count);
     peaks
-        .into_iter()
-        .take(count)
-        .map(|i| {
-            let r = &response.resonances[i];
-            (r.frequency_hz, r.y_max_zp_m)
-        })
-        .collect()
 }

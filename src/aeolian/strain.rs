@@ -116,6 +116,18 @@ impl Limit {
             f64::INFINITY
         }
     }
+
+    /// The limit as a peak-to-peak strain in µε, to read beside a clamp's
+    /// strain: a stress limit σ_zp is 2·σ_zp/E_a with the outer strands'
+    /// modulus E_a, as a stress becomes a strain at the clamp.
+    pub fn strain_pp_ue(&self, outer_strand_modulus_pa: f64) -> f64 {
+        match *self {
+            Self::StrainPpUe(limit) => limit,
+            Self::StressZpPa(limit) => {
+                to_microstrain(strain_pp(strain_zp(limit, outer_strand_modulus_pa)))
+            }
+        }
+    }
 }
 
 #[cfg(test)]
@@ -151,5 +163,18 @@ mod tests {
         let epri = Limit::StressZpPa(EPRI_ENDURANCE_MULTI_LAYER_ZP_PA);
         assert!((s.ratio(&epri) - 6.0 / 8.5).abs() < 1e-12);
         assert_eq!(Limit::StressZpPa(0.0).ratio(0.0, 0.0), f64::INFINITY);
+    }
+
+    #[test]
+    fn a_limit_read_as_strain_gives_the_same_ratio() {
+        let s = BendingStrain::from_bending_amplitude(3.0e10, 0.2e-3, 69e9);
+        for limit in [
+            Limit::ieee(),
+            Limit::StressZpPa(EPRI_ENDURANCE_MULTI_LAYER_ZP_PA),
+        ] {
+            let as_strain = s.strain_pp_ue / limit.strain_pp_ue(69e9);
+            assert!((as_strain - s.ratio(&limit)).abs() < 1e-12, "{limit:?}");
+        }
+        assert_eq!(Limit::ieee().strain_pp_ue(69e9), 150.0);
     }
 }
