@@ -8,8 +8,9 @@
 //! answer and every picture are drawn from that one result:
 //!
 //! - [`PreparedModes`] → [`ModesOutput`];
-//! - [`PreparedResponse`] → [`ResponseRun`]: the [`ResponseOutput`], and the
-//!   strain-ratio and envelope SVGs when [`ResponseOutputs`] asks for them;
+//! - [`PreparedResponse`] → [`ResponseRun`]: the [`ResponseOutput`] (headed
+//!   by its [`ResponseSummary`], built in `summary`), and the strain-ratio
+//!   and envelope SVGs when [`ResponseOutputs`] asks for them;
 //! - [`PreparedOptimisation`] → [`OptimiseOutput`] (and [`optimisation_svg`]);
 //! - [`PreparedImpedance`] → [`ImpedanceOutput`] (and [`impedance_svg`]).
 //!
@@ -23,7 +24,7 @@
 use crate::aeolian::harmonic;
 use crate::aeolian::life::{fatigue_summary, FatigueSummary};
 use crate::aeolian::modal::{modal_response, worst_envelope};
-use crate::aeolian::response::{Envelope, SpanResponse};
+use crate::aeolian::response::{Envelope, ResonanceResult, SpanResponse, Worst};
 use crate::aeolian::settings::AeolianSettings;
 use crate::aeolian::travelling::{band_grid, judge, Judged, Judgement};
 use crate::aeolian::ResponseError;
@@ -31,13 +32,17 @@ use crate::fem::impedance::{frequency_grid, lab_impedance, ImpedancePoint};
 use crate::fem::mesh::MeshSpec;
 use crate::fem::modes::{span_modes, ModeRange};
 use crate::fem::FemError;
-use crate::input::{self, FieldError, InputError, ModesRequest, ResponseModel};
+use crate::input::{self, FieldError, InputError, ModesRequest, ResponseDetail, ResponseModel};
 use crate::model::standards::IMPEDANCE_MESSENGER_ELEMENTS;
 use crate::model::Span;
 use crate::optimise::control::{CancelToken, Progress};
 use crate::optimise::objective::EvalError;
 use crate::optimise::{OptimisationResult, Problem};
-use serde::Serialize;
+use serde::{Serialize, Serializer};
+
+mod summary;
+
+pub use summary::{ClampAt, DamperSummary, ResponseSummary, SpanSummary, Verdict};
 
 /// Most dampers on one span end an optimiser search may ask for: the input
 /// layer's limit, which the service's `--max-dampers-per-end` defaults to.
@@ -262,21 +267,76 @@ pub fn impedance_svg(out: &ImpedanceOutput) -> String {
 
 // ---------------------------------------------------------------- response
 
-/// Answer of `response`.
-#[derive(Debug, Clone, Serialize)]
+/// Answer of `response`. It holds every row the model computed; its JSON
+/// (see [`ResponseOutput::listed_resonances`]) lists those `detail` asks
+/// for, after the summary.
+#[derive(Debug, Clone)]
 pub struct ResponseOutput {
-    /// `full`: every resonance of the coupled span; `fast`: semi-infinite end
-    /// models on a frequency grid (the optimiser's model).
+    /// What a person reads first: verdict, worst clamp, governing frequencies.
+    pub summary: ResponseSummary,
+    /// The model asked for (`summary.model` is the one that answered).
     pub model: ResponseModel,
-    #[serde(flatten)]
+    /// Which rows the JSON answer lists.
+    pub detail: ResponseDetail,
+    /// Every row computed: the strain plot and the fatigue summary read them all.
     pub response: SpanResponse,
     pub limit: input::LimitInput,
     pub band_hz: [f64; 2],
     pub dofs: usize,
     /// With a wind climate: Miner's damage per year and life at each clamp location.
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub fatigue: Option<FatigueSummary>,
     pub assumptions: Vec<String>,
+}
+
+impl ResponseOutput {
+    /// The rows the JSON answer lists: every one for `all`; for `worst`
+    /// those at the summary's governing frequencies, in the band's order.
+    pub fn listed_resonances(&self) -> Vec<&ResonanceResult> {
+        match self.detail {
+            ResponseDetail::All => self.response.resonances.iter().collect(),
+            ResponseDetail::Worst => {
+                let mut rows: Vec<usize> = self.summary.governing.iter().map(|g| g.row).collect();
+                rows.sort_unstable();
+                rows.dedup();
+                rows.iter().map(|&i| &self.response.resonances[i]).collect()
+            }
+        }
+    }
+}
+
+/// The response answer as serialised: the summary first, then the rows
+/// `detail` lists, then the rest as before.
+#[derive(Serialize)]
+struct ResponseAnswer<'a> {
+    summary: &'a ResponseSummary,
+    model: ResponseModel,
+    detail: ResponseDetail,
+    resonances: Vec<&'a ResonanceResult>,
+    worst: &'a Option<Worst>,
+    limit: &'a input::LimitInput,
+    band_hz: [f64; 2],
+    dofs: usize,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    fatigue: Option<&'a FatigueSummary>,
+    assumptions: &'a [String],
+}
+
+impl Serialize for ResponseOutput {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        ResponseAnswer {
+            summary: &self.summary,
+            model: self.model,
+            detail: self.detail,
+            resonances: self.listed_resonances(),
+            worst: &self.response.worst,
+            limit: &self.limit,
+            band_hz: self.band_hz,
+            dofs: self.dofs,
+            fatigue: self.fatigue.as_ref(),
+            assumptions: &self.assumptions,
+        }
+        .serialize(s)
+    }
 }
 
 /// The pictures a response run draws besides its JSON answer.
@@ -294,6 +354,7 @@ pub struct PreparedResponse {
     case: input::ResolvedCase,
     settings: AeolianSettings,
     mesh: MeshSpec,
+    detail: ResponseDetail,
     /// The damper numbers the answer names (1-based case order).
     numbers: Vec<usize>,
     assumptions: Vec<String>,
@@ -305,6 +366,7 @@ impl Prepare for PreparedResponse {
             case,
             settings,
             mesh,
+            detail,
             assumptions,
         } = input::load_response(text)?;
         let numbers = case.damper_numbers();
@@ -312,6 +374,7 @@ impl Prepare for PreparedResponse {
             case,
             settings,
             mesh,
+            detail,
             numbers,
             assumptions,
         })
@@ -328,6 +391,8 @@ impl Prepare for PreparedResponse {
 /// The response of one span with the case's model.
 struct ModelResponse {
     response: SpanResponse,
+    /// The model that answered (the modal one for a span too short for two end models).
+    answered_by: ResponseModel,
     dofs: usize,
     /// What draws the envelope: the model that answered, with its solution.
     shape: Judged,
@@ -426,8 +491,13 @@ impl PreparedResponse {
                 span.length_m
             ),
         });
+        let answered_by = match judged.by {
+            Judged::TravellingWave(_) => ResponseModel::TravellingWave,
+            Judged::Modal(_) => ResponseModel::Modal,
+        };
         Ok(ModelResponse {
             response: judged.response,
+            answered_by,
             dofs: judged.dofs,
             shape: judged.by,
         })
@@ -487,6 +557,7 @@ impl PreparedResponse {
             .map_or(judged.dofs, |s| s.system.dofs.count);
         Ok(ModelResponse {
             response: SpanResponse::new(solutions.into_iter().map(|s| s.result).collect()),
+            answered_by: ResponseModel::HarmonicBalance,
             dofs,
             shape: judged.by,
         })
@@ -509,14 +580,24 @@ impl PreparedResponse {
         }
     }
 
+    /// The answer from every row computed: its summary, and the fatigue
+    /// summary with a wind climate.
     fn answer(&self, damped: ModelResponse, assumptions: Vec<String>) -> ResponseOutput {
         let settings = &self.settings;
         let fatigue = settings
             .climate
             .as_ref()
             .map(|c| fatigue_summary(&damped.response, c, settings.speed_m_s, settings.layers));
+        let summary = ResponseSummary::of(&summary::SummarySource {
+            case: &self.case,
+            settings,
+            response: &damped.response,
+            answered_by: damped.answered_by,
+        });
         ResponseOutput {
+            summary,
             model: self.case.response_model,
+            detail: self.detail,
             fatigue,
             response: damped.response,
             limit: self.case.limit,

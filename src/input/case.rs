@@ -34,7 +34,8 @@ pub struct Case {
     pub modes: Option<ModesRequest>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mesh: Option<MeshOverrides>,
-    /// Which response model answers (`full` by default, or `fast`).
+    /// Which response model answers, on how many frequencies, and how much
+    /// of the band the answer lists.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub response: Option<ResponseOptions>,
     /// Optimiser search space, typed and checked by `input::search`.
@@ -58,6 +59,23 @@ pub struct ResponseOptions {
     /// solves (default 3).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub governing: Option<usize>,
+    /// Which resonances the answer lists: "worst" (default, the rows at the
+    /// governing frequencies) or "all" (every frequency row).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub detail: Option<ResponseDetail>,
+}
+
+/// How much of the band a response answer lists. The computation is the
+/// same either way (the strain plot and the fatigue summary read every
+/// row); only the serialised list of resonances is cut.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ResponseDetail {
+    /// The resonances at the governing frequencies only: a small answer.
+    #[default]
+    Worst,
+    /// Every frequency row the model computed.
+    All,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

@@ -27,7 +27,7 @@ mod resolver;
 mod search;
 mod settings;
 
-pub(crate) use case::{Case, ResponseModel};
+pub(crate) use case::{Case, ResponseDetail, ResponseModel};
 pub use case::{ModesRequest, Tension};
 pub use error::{FieldError, InputError};
 pub use impedance::{parse_impedance_cli, parse_impedance_request, ImpedanceRequest};

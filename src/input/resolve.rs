@@ -8,7 +8,7 @@
 //! refuses.
 
 use super::balance_settings::aeolian_settings;
-use super::case::{Case, ConductorData, ModesRequest, ResponseModel};
+use super::case::{Case, ConductorData, ModesRequest, ResponseDetail, ResponseModel};
 use super::conductor::{resolve_conductor, resolve_tension};
 use super::damper::place_dampers;
 use super::error::InputError;
@@ -46,6 +46,9 @@ pub struct ResolvedCase {
     pub damper_case_indices: Vec<usize>,
     /// How many of the case's dampers name end A and end B.
     pub dampers_per_end: [usize; 2],
+    /// Each of the case's dampers, in the case's order, as the case places
+    /// it: the end named and the distance from that end's suspension clamp.
+    pub damper_placements: Vec<(End, f64)>,
     pub wind: WindInput,
     pub self_damping: SelfDampingInput,
     pub limit: LimitInput,
@@ -144,6 +147,7 @@ fn resolve_case_in(case: &Case, p: &mut Resolver) -> Option<ResolvedCase> {
         damper_case_indices,
         dampers_per_end: [End::A, End::B]
             .map(|end| case.dampers.iter().filter(|d| d.end == end).count()),
+        damper_placements: case.dampers.iter().map(|d| (d.end, d.distance_m)).collect(),
         wind: wind?,
         self_damping: self_damping?,
         limit: limit?,
@@ -178,19 +182,29 @@ pub(crate) struct ResponseCase {
     pub settings: AeolianSettings,
     /// The case's mesh with its top frequency raised to the band's top.
     pub mesh: MeshSpec,
-    /// The case's assumptions, then those of the settings.
+    /// Which resonances the answer lists.
+    pub detail: ResponseDetail,
+    /// The case's assumptions, then those of the settings and the answer's detail.
     pub assumptions: Vec<String>,
 }
 
 /// Parse and resolve a response request.
 pub(crate) fn load_response(json: &str) -> Result<ResponseCase, InputError> {
-    response_case(super::load_case(json)?)
+    let raw = super::parse_case(json)?;
+    let detail = raw.response.as_ref().and_then(|r| r.detail);
+    response_case(resolve_case(&raw)?, detail)
 }
 
-/// The energy balance's settings of a resolved case.
-fn response_case(case: ResolvedCase) -> Result<ResponseCase, InputError> {
+/// The energy balance's settings of a resolved case, and how much of the
+/// band its answer lists. Only a response states the detail it defaulted:
+/// modes and optimisations list no resonances.
+fn response_case(
+    case: ResolvedCase,
+    detail: Option<ResponseDetail>,
+) -> Result<ResponseCase, InputError> {
     let mut p = Resolver::new();
     let settings = aeolian_settings(&case, &mut p);
+    let detail = response_detail(detail, case.governing_frequencies, &mut p);
     let (settings, extra) = p.finish(settings, "the case")?;
     let mesh = case.mesh.reaching(settings.band_hz()[1]);
     let mut assumptions = case.assumptions.clone();
@@ -199,7 +213,24 @@ fn response_case(case: ResolvedCase) -> Result<ResponseCase, InputError> {
         case,
         settings,
         mesh,
+        detail,
         assumptions,
+    })
+}
+
+/// `response.detail`, "worst" when not given (and said so).
+fn response_detail(
+    given: Option<ResponseDetail>,
+    governing: usize,
+    p: &mut Resolver,
+) -> ResponseDetail {
+    given.unwrap_or_else(|| {
+        p.assume(format!(
+            "response.detail: not given, \"worst\" assumed (the answer lists only the resonances at \
+             the governing frequencies, at most {governing} (response.governing); \"all\" lists \
+             every frequency)"
+        ));
+        ResponseDetail::Worst
     })
 }
 

@@ -6,3 +6,4 @@ mod input_impedance;
 mod input_proptest;
 mod input_validation;
 mod operations_proptest;
+mod response_answer;
