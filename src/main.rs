@@ -2,7 +2,7 @@
 //! files or stdin (`-`). JSON answers go to stdout; problems go to stderr
 //! with their field paths and a non-zero exit code.
 
-use clap::{Parser, Subcommand};
+use clap::{Parser, Subcommand, ValueEnum};
 use std::io::Read;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -30,6 +30,10 @@ enum Command {
     /// Aeolian response over the wind band: amplitude, strain and ratio at every clamp.
     Response {
         case: String,
+        /// `json`: the full answer; `text`: one screen for a person (the case, the
+        /// verdict, the worst clamp, the governing frequencies).
+        #[arg(long, value_enum, default_value_t = AnswerFormat::Json)]
+        format: AnswerFormat,
         /// Also write the strain-ratio plot (bare span and with the dampers) to this SVG file.
         #[arg(long)]
         svg: Option<PathBuf>,
@@ -58,6 +62,13 @@ enum Command {
     Healthcheck(stockbridge::service::HealthcheckArgs),
 }
 
+/// How an answer is printed on stdout.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum AnswerFormat {
+    Json,
+    Text,
+}
+
 /// Reads a file, or stdin for `-`.
 fn read_source(path: &str) -> Result<String, String> {
     if path == "-" {
@@ -72,11 +83,16 @@ fn read_source(path: &str) -> Result<String, String> {
 }
 
 fn print_json<T: serde::Serialize>(value: &T) -> Result<(), String> {
-    use std::io::Write;
     let text =
         serde_json::to_string_pretty(value).map_err(|e| format!("serialising the answer: {e}"))?;
+    print_text(&format!("{text}\n"))
+}
+
+/// Write `text` to stdout as it is.
+fn print_text(text: &str) -> Result<(), String> {
+    use std::io::Write;
     let mut out = std::io::stdout().lock();
-    match writeln!(out, "{text}") {
+    match out.write_all(text.as_bytes()) {
         // A closed pipe (`| head`) is the reader's choice, not a failure.
         Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
             Err(format!("writing the answer: {e}"))
@@ -110,17 +126,23 @@ fn run(cli: Cli) -> Result<(), String> {
         }
         Command::Response {
             case,
+            format,
             svg,
             envelope_svg,
-        } => response(&case, svg, envelope_svg),
+        } => response(&case, format, svg, envelope_svg),
         Command::Optimise { case, svg } => optimise(&case, svg),
         Command::Impedance { damper, svg } => impedance(damper, svg),
     }
 }
 
-/// `response`: the case is prepared and computed once; the answer and both
-/// plots come from that one run.
-fn response(case: &str, svg: Option<PathBuf>, envelope_svg: Option<PathBuf>) -> Result<(), String> {
+/// `response`: the case is prepared and computed once; the answer (JSON or
+/// text) and both plots come from that one run.
+fn response(
+    case: &str,
+    format: AnswerFormat,
+    svg: Option<PathBuf>,
+    envelope_svg: Option<PathBuf>,
+) -> Result<(), String> {
     let text = read_source(case)?;
     let wanted = ResponseOutputs {
         strain_svg: svg.is_some(),
@@ -129,7 +151,10 @@ fn response(case: &str, svg: Option<PathBuf>, envelope_svg: Option<PathBuf>) -> 
     let run = PreparedResponse::from_json(&text)
         .and_then(|p| p.compute(wanted))
         .map_err(|e| report(&e))?;
-    print_json(run.answer())?;
+    match format {
+        AnswerFormat::Json => print_json(run.answer())?,
+        AnswerFormat::Text => print_text(&operations::text::response_text(run.answer()))?,
+    }
     write_svg(svg, || run.strain_svg())?;
     write_svg(envelope_svg, || run.envelope_svg())
 }

@@ -9,13 +9,16 @@
 //!
 //! - [`PreparedModes`] → [`ModesOutput`];
 //! - [`PreparedResponse`] → [`ResponseRun`]: the [`ResponseOutput`] (headed
-//!   by its [`ResponseSummary`], built in `summary`), and the strain-ratio
-//!   and envelope SVGs when [`ResponseOutputs`] asks for them;
+//!   by its [`ResponseSummary`], built in [`summary`]; as text by
+//!   [`text::response_text`]), and the strain-ratio and envelope SVGs when
+//!   [`ResponseOutputs`] asks for them;
 //! - [`PreparedOptimisation`] → [`OptimiseOutput`] (and [`optimisation_svg`]);
 //! - [`PreparedImpedance`] → [`ImpedanceOutput`] (and [`impedance_svg`]).
 //!
 //! [`modes`], [`response`], [`optimise`] and [`impedance`] prepare and
 //! compute in one call.
+//!
+//! The text renderings a person reads on one screen live in [`text`].
 //!
 //! Requests are resolved by the input layer's loaders ([`input::load_case`],
 //! [`input::load_response`], [`input::load_optimisation`]); nothing here
@@ -41,6 +44,7 @@ use crate::optimise::{OptimisationResult, Problem};
 use serde::{Serialize, Serializer};
 
 mod summary;
+pub mod text;
 
 pub use summary::{ClampAt, DamperSummary, ResponseSummary, SpanSummary, Verdict};
 

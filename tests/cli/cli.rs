@@ -162,3 +162,72 @@ fn response_and_impedance_write_their_svg_plots() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Issue 10 item 5: `--format text` is one screen a line engineer reads.
+#[test]
+fn response_text_of_the_damped_example_fits_one_screen() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/acsr-240-40-372m.json"
+    );
+    let (ok, out, err) = stockbridge(&["response", path, "--format", "text"], None);
+    assert!(ok, "{err}");
+    let lines: Vec<&str> = out.lines().collect();
+    assert!(lines.len() <= 30, "{} lines:\n{out}", lines.len());
+    for line in &lines {
+        assert!(line.chars().count() <= 100, "too wide: {line:?}");
+    }
+    let (ok, json, err) = stockbridge(&["response", path], None);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let s = &v["summary"];
+    assert_eq!(s["verdict"], "exceeds_limit", "{s}");
+    for needle in [
+        "acsr-240-40",
+        "372.00 m",
+        "20.0 % RTS",
+        "end A: #1 thesis-4r at 1.10 m, outer arm left",
+        "end B: #2 thesis-4r at 1.10 m, outer arm left",
+        "travelling wave",
+        "1.0–7.0 m/s",
+        "EXCEEDS the limit",
+        "damper 1 outer, x = 1.10 m, at 59.13 Hz",
+        "against 150.0 µε pp",
+    ] {
+        assert!(out.contains(needle), "{needle:?} missing:\n{out}");
+    }
+    // The three governing frequencies, each with its worst clamp.
+    for g in s["governing"].as_array().unwrap() {
+        let row = format!("{:.2} Hz", g["frequency_hz"].as_f64().unwrap());
+        let line = lines.iter().find(|l| l.trim_start().starts_with(&row));
+        let line = line.unwrap_or_else(|| panic!("{row} missing:\n{out}"));
+        assert!(line.contains(g["location"].as_str().unwrap()), "{line}");
+    }
+    let count = v["assumptions"].as_array().unwrap().len();
+    assert!(
+        out.contains(&format!("{count} assumptions: see JSON")),
+        "{out}"
+    );
+}
+
+#[test]
+fn response_format_json_is_the_default_and_other_formats_are_refused() {
+    let case = r#"{"conductor": "acsr-240-40", "span": {"length_m": 80, "tension": {"rts_percent": 20}}, "response": {"points": 10}}"#;
+    let (ok, default, err) = stockbridge(&["response", "-"], Some(case));
+    assert!(ok, "{err}");
+    let (ok, json, err) = stockbridge(&["response", "-", "--format", "json"], Some(case));
+    assert!(ok, "{err}");
+    assert_eq!(default, json);
+    // Refused before the case is read (so no stdin is offered).
+    let (ok, out, err) = stockbridge(&["response", "-", "--format", "xml"], None);
+    assert!(!ok && out.is_empty());
+    assert!(err.contains("--format") && err.contains("text"), "{err}");
+}
+
+#[test]
+fn a_bad_response_detail_names_its_field() {
+    let case = r#"{"conductor": "acsr-240-40", "span": {"length_m": 80, "tension": {"rts_percent": 20}}, "response": {"detail": "everything"}}"#;
+    let (ok, out, err) = stockbridge(&["response", "-"], Some(case));
+    assert!(!ok && out.is_empty());
+    assert!(err.contains("response.detail"), "{err}");
+}

@@ -31,10 +31,6 @@ const FORBIDDEN_IN_PHYSICS: [&str; 7] = [
 
 fn rust_files(dir: &Path) -> Vec<PathBuf> {
     let mut files = Vec::new();
-    if dir.is_file() {
-        files.push(dir.to_path_buf());
-        return files;
-    }
     for entry in std::fs::read_dir(dir).unwrap() {
         let path = entry.unwrap().path();
         if path.is_dir() {
@@ -46,15 +42,21 @@ fn rust_files(dir: &Path) -> Vec<PathBuf> {
     files
 }
 
-/// The files of a layer: `src/<layer>/` or `src/<layer>.rs`.
+/// The files of a layer: `src/<layer>.rs` and everything under
+/// `src/<layer>/` (a module may be either, or both: `operations.rs` with its
+/// submodules in `operations/`).
 fn layer_files(layer: &str) -> Vec<PathBuf> {
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    let file = src.join(format!("{layer}.rs"));
+    if file.is_file() {
+        files.push(file);
+    }
     let dir = src.join(layer);
     if dir.is_dir() {
-        rust_files(&dir)
-    } else {
-        rust_files(&src.join(format!("{layer}.rs")))
+        files.extend(rust_files(&dir));
     }
+    files
 }
 
 /// Lines of code, comments dropped.
@@ -125,5 +127,16 @@ fn the_physics_reads_no_json_and_no_files() {
 fn every_layer_has_files() {
     for layer in LAYERS {
         assert!(!layer_files(layer).is_empty(), "no files for layer {layer}");
+    }
+}
+
+#[test]
+fn a_layer_is_its_file_and_its_folder() {
+    let files = layer_files("operations");
+    for name in ["operations.rs", "text.rs"] {
+        assert!(
+            files.iter().any(|f| f.ends_with(name)),
+            "{name} not in the operations layer: {files:?}"
+        );
     }
 }

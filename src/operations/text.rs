@@ -1,0 +1,435 @@
+//! Answers as text a line engineer reads on one screen (at most about 30
+//! lines of at most [`MAX_COLUMNS`] characters): the CLI's `--format text`
+//! and the service's `text/plain`. The JSON stays the full answer; the text
+//! reads only its summary and says how many assumptions the JSON holds, so
+//! the two cannot disagree.
+//!
+//! The renderers are built from small helpers meant for every answer that
+//! gets a text form: a labelled line ([`field`]), a fixed-width table
+//! ([`Table`]), a ratio with its verdict ([`ratio_verdict`],
+//! [`verdict_sentence`]), and units ([`distance`], [`frequency`],
+//! [`wind_speed`], [`strain`]).
+
+use super::summary::{ClampAt, DamperSummary, ResponseSummary, SpanSummary, Verdict};
+use super::{limit_label, ResponseOutput};
+use crate::aeolian::balance::BalanceStatus;
+use crate::input::{LimitInput, ResponseModel};
+use crate::model::End;
+use std::fmt::Display;
+
+/// Widest line a renderer writes, in characters.
+pub const MAX_COLUMNS: usize = 100;
+
+/// Width of the label column of [`field`] lines.
+const LABEL_COLUMNS: usize = 12;
+
+/// The response as one screen: the case, the model and band, the verdict,
+/// the worst clamp with where and when, the governing frequencies with
+/// their worst clamp, and how many assumptions the JSON lists.
+pub fn response_text(out: &ResponseOutput) -> String {
+    let s = &out.summary;
+    let mut lines = vec![
+        format!(
+            "Aeolian vibration: {}",
+            verdict_sentence(s.verdict, worst_ratio(s))
+        ),
+        String::new(),
+    ];
+    lines.extend(case_lines(&s.span));
+    lines.push(field("Model", model_line(s.model, out.model)));
+    lines.push(field("Band", band_line(s)));
+    lines.push(field("Limit", limit_line(&out.limit)));
+    lines.push(String::new());
+    lines.extend(worst_lines(s));
+    if let Some(life) = out.fatigue.as_ref().and_then(|f| f.worst.as_ref()) {
+        let years = life
+            .life_years
+            .map_or("infinite".to_string(), |y| format!("{y:.3e} years"));
+        lines.push(field(
+            "Fatigue",
+            format!("shortest life {years} at {}", life.location),
+        ));
+    }
+    lines.push(String::new());
+    lines.extend(governing_lines(&s.governing));
+    lines.push(String::new());
+    lines.push(format!("{} assumptions: see JSON", out.assumptions.len()));
+    finish(lines)
+}
+
+// ---------------------------------------------------------------- response parts
+
+fn worst_ratio(s: &ResponseSummary) -> f64 {
+    s.worst.as_ref().map_or(0.0, |w| w.ratio)
+}
+
+/// Conductor, span and tension, and the dampers of each end.
+fn case_lines(span: &SpanSummary) -> Vec<String> {
+    let conductor = match (&span.conductor, &span.conductor_name) {
+        (Some(id), Some(name)) => format!("{id} ({name})"),
+        (Some(label), None) | (None, Some(label)) => label.clone(),
+        (None, None) => "given in the case".to_string(),
+    };
+    let tension = match span.tension_rts_percent {
+        Some(pct) => format!("{:.2} kN ({pct:.1} % RTS)", span.tension_n / 1e3),
+        None => format!("{:.2} kN", span.tension_n / 1e3),
+    };
+    let mut lines = vec![
+        field("Conductor", conductor),
+        field(
+            "Span",
+            format!("{}, tension {tension}", distance(span.length_m)),
+        ),
+    ];
+    if span.dampers.is_empty() {
+        lines.push(field("Dampers", "none (bare span)"));
+    }
+    for (i, end) in [End::A, End::B].into_iter().enumerate() {
+        if span.dampers.is_empty() {
+            break;
+        }
+        let items: Vec<String> = span
+            .dampers
+            .iter()
+            .filter(|d| d.end == end)
+            .map(damper_item)
+            .collect();
+        let label = if i == 0 { "Dampers" } else { "" };
+        let head = format!("end {end:?}: ");
+        if items.is_empty() {
+            lines.push(field(label, format!("{head}none")));
+        } else {
+            lines.extend(wrapped(label, &head, &items, "; "));
+        }
+    }
+    lines
+}
+
+/// "#1 thesis-4r at 1.10 m, outer arm left (1.50 kg)".
+fn damper_item(d: &DamperSummary) -> String {
+    format!(
+        "#{} {} at {}, outer arm {} ({:.2} kg)",
+        d.number,
+        d.damper.as_deref().unwrap_or("damper object"),
+        distance(d.distance_m),
+        d.outer_arm,
+        d.outer_counterweight_kg
+    )
+}
+
+fn model_name(model: ResponseModel) -> &'static str {
+    match model {
+        ResponseModel::TravellingWave => "travelling wave",
+        ResponseModel::Modal => "modal",
+        ResponseModel::HarmonicBalance => "harmonic balance",
+    }
+}
+
+/// The model that answered, what it is, and the one asked for when they differ.
+fn model_line(answered: ResponseModel, asked: ResponseModel) -> String {
+    let what = match answered {
+        ResponseModel::TravellingWave => "the judge: travelling waves between exact end models",
+        ResponseModel::Modal => "damped modes of the whole span",
+        ResponseModel::HarmonicBalance => "self-consistent, at the judge's governing frequencies",
+    };
+    if answered == asked {
+        format!("{} ({what})", model_name(answered))
+    } else {
+        format!(
+            "{}, as the span is too short or slack for the {} model asked for",
+            model_name(answered),
+            model_name(asked)
+        )
+    }
+}
+
+fn band_line(s: &ResponseSummary) -> String {
+    let [f_lo, f_hi] = s.band_hz;
+    let [v_lo, v_hi] = s.band_wind_speed_m_s;
+    format!("{f_lo:.2}–{f_hi:.2} Hz, wind {v_lo:.1}–{v_hi:.1} m/s")
+}
+
+fn limit_line(limit: &LimitInput) -> String {
+    let at = match (limit.at_suspension, limit.at_damper) {
+        (true, true) => "suspension and damper clamps",
+        (true, false) => "suspension clamps",
+        (false, true) => "damper clamps",
+        (false, false) => "no clamp",
+    };
+    format!("{}, at {at}", limit_label(limit))
+}
+
+/// Where and when the worst clamp bends, then how hard against the limit:
+/// "damper 1 outer, x = 1.10 m, at 59.13 Hz (wind 7.00 m/s)" and
+/// "249.7 µε pp against 150.0 µε pp: ratio 1.664 exceeds".
+fn worst_lines(s: &ResponseSummary) -> Vec<String> {
+    let w = match &s.worst {
+        Some(w) if w.ratio != 0.0 => w,
+        _ => return vec![field("Worst", "no counted clamp vibrates in the band")],
+    };
+    vec![
+        field(
+            "Worst",
+            format!(
+                "{}, x = {}, at {} (wind {}){}",
+                w.location,
+                distance(w.x_m),
+                frequency(w.frequency_hz),
+                wind_speed(w.wind_speed_m_s),
+                status_note(w.status)
+            ),
+        ),
+        field(
+            "",
+            format!(
+                "{} against {}: ratio {}",
+                strain(w.strain_pp_ue),
+                strain(s.limit_strain_pp_ue),
+                ratio_verdict(w.ratio)
+            ),
+        ),
+    ]
+}
+
+/// What a reader must know of a balance that did not simply converge.
+fn status_note(status: BalanceStatus) -> &'static str {
+    match status {
+        BalanceStatus::WindLimited => " (wind-limited: an upper estimate)",
+        BalanceStatus::Converged
+        | BalanceStatus::NoSustainedVibration
+        | BalanceStatus::NotASpanResonance => "",
+    }
+}
+
+/// The governing frequencies, largest ratio first, each at its worst clamp.
+fn governing_lines(governing: &[ClampAt]) -> Vec<String> {
+    if governing.is_empty() {
+        return vec![field("Governing", "none: nothing counted vibrates")];
+    }
+    let table = Table::new(vec![
+        Column::right("frequency", 10),
+        Column::right("wind", 9),
+        Column::right("ratio", 13),
+        Column::left("worst clamp", 18),
+        Column::right("x", 9),
+        Column::right("strain", 13),
+    ]);
+    let mut lines = vec![
+        "Governing frequencies (largest ratio first), at the worst clamp of each:".to_string(),
+        table.header(),
+    ];
+    lines.extend(governing.iter().map(|g| {
+        table.row(&[
+            frequency(g.frequency_hz),
+            wind_speed(g.wind_speed_m_s),
+            ratio_verdict(g.ratio),
+            g.location.to_string(),
+            distance(g.x_m),
+            strain(g.strain_pp_ue),
+        ])
+    }));
+    lines
+}
+
+// ---------------------------------------------------------------- helpers
+
+/// "Label       value": a label padded to the label column, then the value.
+pub fn field(label: &str, value: impl Display) -> String {
+    format!("{label:<LABEL_COLUMNS$}{value}")
+}
+
+/// `items` after `head` on a [`field`] line, joined by `separator`, wrapped
+/// onto continuation lines (indented under the first item) to stay within
+/// [`MAX_COLUMNS`].
+pub fn wrapped(label: &str, head: &str, items: &[String], separator: &str) -> Vec<String> {
+    let indent = " ".repeat(LABEL_COLUMNS + head.chars().count());
+    let mut lines = Vec::new();
+    let mut line = field(label, head);
+    let mut first = true;
+    for item in items {
+        let piece = if first {
+            item.clone()
+        } else {
+            format!("{separator}{item}")
+        };
+        let fits = line.chars().count() + piece.chars().count() <= MAX_COLUMNS;
+        if !first && !fits {
+            lines.push(format!("{}{}", line, separator.trim_end()));
+            line = format!("{indent}{item}");
+        } else {
+            line.push_str(&piece);
+        }
+        first = false;
+    }
+    lines.push(line);
+    lines
+}
+
+/// Which side of a column its cells align to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Align {
+    Left,
+    Right,
+}
+
+/// A table column: its title, width in characters and alignment.
+#[derive(Debug, Clone)]
+pub struct Column {
+    pub title: &'static str,
+    pub width: usize,
+    pub align: Align,
+}
+
+impl Column {
+    pub fn left(title: &'static str, width: usize) -> Column {
+        Column {
+            title,
+            width,
+            align: Align::Left,
+        }
+    }
+
+    pub fn right(title: &'static str, width: usize) -> Column {
+        Column {
+            title,
+            width,
+            align: Align::Right,
+        }
+    }
+}
+
+/// A fixed-width table: every row pads its cells to the columns, two spaces
+/// apart, indented by two.
+#[derive(Debug, Clone)]
+pub struct Table {
+    columns: Vec<Column>,
+}
+
+impl Table {
+    pub fn new(columns: Vec<Column>) -> Table {
+        Table { columns }
+    }
+
+    /// The row of column titles.
+    pub fn header(&self) -> String {
+        let titles: Vec<String> = self.columns.iter().map(|c| c.title.to_string()).collect();
+        self.row(&titles)
+    }
+
+    /// One row; a cell wider than its column pushes the rest right.
+    pub fn row(&self, cells: &[String]) -> String {
+        let padded: Vec<String> = self
+            .columns
+            .iter()
+            .zip(cells)
+            .map(|(c, cell)| match c.align {
+                Align::Left => format!("{cell:<w$}", w = c.width),
+                Align::Right => format!("{cell:>w$}", w = c.width),
+            })
+            .collect();
+        format!("  {}", padded.join("  ")).trim_end().to_string()
+    }
+}
+
+/// "1.664 exceeds" / "0.812 within": a ratio to the limit with its verdict.
+pub fn ratio_verdict(ratio: f64) -> String {
+    let word = match Verdict::of_ratio(ratio) {
+        Verdict::WithinLimit => "within",
+        Verdict::ExceedsLimit => "exceeds",
+    };
+    format!("{ratio:.3} {word}")
+}
+
+/// "EXCEEDS the limit, worst ratio 1.664 (66.4 % over)" / "within the
+/// limit, worst ratio 0.812 (18.8 % margin)".
+pub fn verdict_sentence(verdict: Verdict, ratio: f64) -> String {
+    let share = 100.0 * (ratio - 1.0).abs();
+    match verdict {
+        Verdict::WithinLimit => {
+            format!("within the limit, worst ratio {ratio:.3} ({share:.1} % margin)")
+        }
+        Verdict::ExceedsLimit => {
+            format!("EXCEEDS the limit, worst ratio {ratio:.3} ({share:.1} % over)")
+        }
+    }
+}
+
+/// "1.10 m".
+pub fn distance(m: f64) -> String {
+    format!("{m:.2} m")
+}
+
+/// "59.13 Hz".
+pub fn frequency(hz: f64) -> String {
+    format!("{hz:.2} Hz")
+}
+
+/// "7.00 m/s".
+pub fn wind_speed(m_s: f64) -> String {
+    format!("{m_s:.2} m/s")
+}
+
+/// "249.7 µε pp".
+pub fn strain(pp_ue: f64) -> String {
+    format!("{pp_ue:.1} µε pp")
+}
+
+/// The lines as one text, each cut to [`MAX_COLUMNS`] (a cut line ends in "…").
+fn finish(lines: Vec<String>) -> String {
+    let mut text = String::new();
+    for line in lines {
+        if line.chars().count() > MAX_COLUMNS {
+            text.extend(line.chars().take(MAX_COLUMNS - 1));
+            text.push('…');
+        } else {
+            text.push_str(&line);
+        }
+        text.push('\n');
+    }
+    text
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_table_pads_its_cells_to_the_columns() {
+        let t = Table::new(vec![Column::left("a", 4), Column::right("b", 5)]);
+        assert_eq!(t.header(), "  a         b");
+        assert_eq!(t.row(&["xy".into(), "1.5".into()]), "  xy      1.5");
+    }
+
+    #[test]
+    fn the_verdict_is_on_the_safe_side() {
+        assert_eq!(ratio_verdict(1.0), "1.000 within");
+        assert_eq!(ratio_verdict(1.0004), "1.000 exceeds");
+        assert_eq!(ratio_verdict(f64::NAN), "NaN exceeds");
+        assert!(verdict_sentence(Verdict::WithinLimit, 0.8).contains("20.0 % margin"));
+        assert!(verdict_sentence(Verdict::ExceedsLimit, 1.25).contains("25.0 % over"));
+    }
+
+    #[test]
+    fn long_lists_wrap_within_the_screen() {
+        let items: Vec<String> = (1..=8)
+            .map(|i| format!("#{i} thesis-4r at {i}.00 m, outer arm left (1.50 kg)"))
+            .collect();
+        let lines = wrapped("Dampers", "end A: ", &items, "; ");
+        assert!(lines.len() > 1);
+        for line in &lines {
+            assert!(line.chars().count() <= MAX_COLUMNS, "{line}");
+        }
+        assert!(lines[1].starts_with(&" ".repeat(LABEL_COLUMNS + 7)));
+        let joined: String = lines.concat();
+        assert_eq!(joined.matches("thesis-4r").count(), 8);
+    }
+
+    #[test]
+    fn an_over_long_line_is_cut() {
+        let text = finish(vec!["x".repeat(150), "short".into()]);
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines[0].chars().count(), MAX_COLUMNS);
+        assert!(lines[0].ends_with('…'));
+        assert_eq!(lines[1], "short");
+    }
+}
