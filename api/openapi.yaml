@@ -68,10 +68,14 @@ paths:
       operationId: response
       summary: Aeolian response over the wind band, with the strain ratio at every clamp.
       description: |
-        JSON by default; an SVG plot of strain against wind speed with
-        `?format=svg` or `Accept: image/svg+xml`.
+        JSON by default, headed by `summary` (verdict, worst clamp, governing
+        frequencies) and listing the resonances `response.detail` asks for
+        (`worst`, the default: those at the governing frequencies; `all`:
+        every frequency); an SVG plot of strain against wind speed with
+        `?format=svg` or `Accept: image/svg+xml`; the summary as one screen
+        of text with `?format=text` or `Accept: text/plain`.
       parameters:
-        - $ref: '#/components/parameters/Format'
+        - $ref: '#/components/parameters/ResponseFormat'
       requestBody:
         required: true
         content:
@@ -82,7 +86,7 @@ paths:
                 externalValue: examples/response.json
       responses:
         '200':
-          description: The resonances over the band and the worst clamp.
+          description: The summary, the resonances over the band and the worst clamp.
           content:
             application/json:
               schema: {$ref: '#/components/schemas/ResponseAnswer'}
@@ -90,6 +94,10 @@ paths:
               schema:
                 type: string
                 description: An SVG document.
+            text/plain:
+              schema:
+                type: string
+                description: 'The summary as at most about 30 lines of at most 100 characters (UTF-8): the case, the model, the band, the verdict, the worst clamp, the governing frequencies and how many assumptions the JSON holds.'
         '400': {$ref: '#/components/responses/Malformed'}
         '401': {$ref: '#/components/responses/Unauthorized'}
         '413': {$ref: '#/components/responses/TooLarge'}
@@ -347,6 +355,11 @@ components:
       in: query
       description: '`svg` for a plot instead of JSON (as `Accept: image/svg+xml`).'
       schema: {type: string, enum: [json, svg]}
+    ResponseFormat:
+      name: format
+      in: query
+      description: '`svg` for the strain plot (as `Accept: image/svg+xml`), `text` for the text summary (as `Accept: text/plain`); `json` forces JSON.'
+      schema: {type: string, enum: [json, svg, text]}
     IdempotencyKey:
       name: Idempotency-Key
       in: header
@@ -462,7 +475,8 @@ components:
           properties:
             model: {type: string, enum: [travelling_wave, modal, harmonic_balance], description: 'travelling_wave (default): the judge, travelling waves between exact end models on a frequency grid; modal: damped modes of the whole span; harmonic_balance: the self-consistent distributed model at the judge''s governing frequencies (docs/physics.md §7).'}
             points: {type: integer, minimum: 2, maximum: 5000, description: Travelling-wave frequencies across the band (default 120).}
-            governing: {type: integer, minimum: 1, maximum: 20, description: 'harmonic_balance: how many of the judge''s governing frequencies it solves (default 3).'}
+            governing: {type: integer, minimum: 1, maximum: 20, description: 'How many governing frequencies (local maxima of the worst ratio) the summary names and `detail: worst` lists; harmonic_balance: how many of the judge''s it solves (default 3).'}
+            detail: {type: string, enum: [worst, all], description: 'Which resonances the answer lists: worst (default), the rows at the governing frequencies; all, every frequency row. The summary, the worst clamp, the fatigue summary and the plot read every row either way.'}
         search: {$ref: '#/components/schemas/Search'}
 
     Span:
@@ -792,11 +806,14 @@ components:
 
     ResponseAnswer:
       type: object
-      required: [model, resonances, worst, limit, band_hz, dofs, assumptions]
+      required: [summary, model, detail, resonances, worst, limit, band_hz, dofs, assumptions]
       properties:
-        model: {type: string, enum: [travelling_wave, modal, harmonic_balance], description: 'The model that was asked for; a span too short for the travelling-wave model is answered by the modal one (assumptions say so).'}
+        summary: {$ref: '#/components/schemas/ResponseSummary'}
+        model: {type: string, enum: [travelling_wave, modal, harmonic_balance], description: 'The model that was asked for; a span too short for the travelling-wave model is answered by the modal one (assumptions and `summary.model` say so).'}
+        detail: {type: string, enum: [worst, all], description: 'Which rows `resonances` lists (`response.detail`).'}
         resonances:
           type: array
+          description: 'Every frequency row (`detail: all`), or only those at `summary.governing`, in band order (`detail: worst`).'
           items:
             type: object
             required: [frequency_hz, wind_speed_m_s, y_max_zp_m, wind_limited, status, clamps, dampers, power_w]
@@ -861,6 +878,61 @@ components:
         assumptions:
           type: array
           items: {type: string}
+
+    ClampAt:
+      type: object
+      description: One clamp at one frequency.
+      required: [frequency_hz, wind_speed_m_s, location, x_m, strain_pp_ue, ratio, status]
+      properties:
+        frequency_hz: {type: number}
+        wind_speed_m_s: {type: number}
+        location: {type: string, description: 'e.g. `damper 1 outer`.'}
+        x_m: {type: number, description: Position of the clamp from end A.}
+        strain_pp_ue: {type: number, description: Bending strain at 89 mm, peak to peak, µε.}
+        ratio: {type: number, description: Value over the limit.}
+        status: {type: string, enum: [converged, wind_limited, no_sustained_vibration, not_a_span_resonance]}
+
+    ResponseSummary:
+      type: object
+      description: What a person reads first; built from every row, the same whatever `detail`.
+      required: [model, band_hz, band_wind_speed_m_s, worst, limit_strain_pp_ue, verdict, margin, governing, span]
+      properties:
+        model: {type: string, enum: [travelling_wave, modal, harmonic_balance], description: The model that answered.}
+        band_hz: {type: array, items: {type: number}, minItems: 2, maxItems: 2}
+        band_wind_speed_m_s: {type: array, items: {type: number}, minItems: 2, maxItems: 2}
+        worst:
+          description: The worst counted clamp, as the answer's `worst`, with its position; null when no counted clamp is computed.
+          oneOf:
+            - {$ref: '#/components/schemas/ClampAt'}
+            - {type: 'null'}
+        limit_strain_pp_ue: {type: number, description: 'The limit as a peak-to-peak strain (a stress limit σ as 2σ/E_a), µε.'}
+        verdict: {type: string, enum: [within_limit, exceeds_limit], description: 'within_limit when the worst ratio is at most 1.'}
+        margin: {type: number, description: '1 − worst ratio: the share of the limit left (negative when exceeded).'}
+        governing:
+          type: array
+          description: 'The governing frequencies, largest ratio first (at most `response.governing`), each at its worst counted clamp.'
+          items: {$ref: '#/components/schemas/ClampAt'}
+        span:
+          type: object
+          required: [conductor, conductor_name, length_m, tension_n, tension_rts_percent, dampers]
+          properties:
+            conductor: {type: [string, 'null'], description: Catalogue id.}
+            conductor_name: {type: [string, 'null']}
+            length_m: {type: number}
+            tension_n: {type: number}
+            tension_rts_percent: {type: [number, 'null'], description: Null without the conductor's RTS.}
+            dampers:
+              type: array
+              items:
+                type: object
+                required: [number, damper, end, distance_m, outer_arm, outer_counterweight_kg]
+                properties:
+                  number: {type: integer, description: The damper's number in the case (1-based).}
+                  damper: {type: [string, 'null'], description: Catalogue id; null for a damper object without one.}
+                  end: {type: string, enum: [A, B]}
+                  distance_m: {type: number, description: From that end's suspension clamp, as the case gives it.}
+                  outer_arm: {type: string, description: The arm facing that end's tower.}
+                  outer_counterweight_kg: {type: number}
 
     LocationLife:
       type: object

@@ -158,13 +158,37 @@ fn wants_svg(headers: &HeaderMap, uri: &Uri) -> Result<bool, Problem> {
     }
 }
 
+/// The response's text summary if `?format=text`, or if `Accept` names
+/// `text/plain` and no format is given (before `image/svg+xml`). Only
+/// `/v1/response` has a text form, so only it asks, and its 400 names the
+/// three formats; `json` and `svg` are left to [`wants_svg`].
+fn wants_text(headers: &HeaderMap, uri: &Uri) -> Result<bool, Problem> {
+    let Query(q) = Query::<FormatQuery>::try_from_uri(uri)
+        .map_err(|e| Problem::bad_request(format!("query string: {}", e.body_text())))?;
+    Ok(match q.format.as_deref() {
+        Some("text") => true,
+        Some("json" | "svg") => false,
+        Some(other) => {
+            return Err(Problem::bad_request(format!(
+                "format must be \"json\", \"svg\" or \"text\", got {other:?}"
+            )))
+        }
+        None => headers
+            .get_all(header::ACCEPT)
+            .iter()
+            .filter_map(|v| v.to_str().ok())
+            .any(|v| v.contains("text/plain")),
+    })
+}
+
 async fn response(
     State(state): State<AppState>,
     headers: HeaderMap,
     uri: Uri,
     Body(body): Body,
 ) -> Result<Response, Problem> {
-    let svg = wants_svg(&headers, &uri)?;
+    let text = wants_text(&headers, &uri)?;
+    let svg = !text && wants_svg(&headers, &uri)?;
     let limits = state.limits.clone();
     let wanted = ResponseOutputs {
         strain_svg: svg,
@@ -176,10 +200,25 @@ async fn response(
             Ok(admit::<PreparedResponse>(&body, &limits)?.compute(wanted)?)
         })
         .await??;
+    if text {
+        return Ok(text_response(operations::text::response_text(run.answer())));
+    }
     match run.strain_svg() {
         Some(picture) => Ok(svg_response(picture)),
         None => Ok(Json(run.into_answer()).into_response()),
     }
+}
+
+/// A text rendering as a `text/plain` answer.
+fn text_response(text: String) -> Response {
+    (
+        [(
+            header::CONTENT_TYPE,
+            HeaderValue::from_static("text/plain; charset=utf-8"),
+        )],
+        text,
+    )
+        .into_response()
 }
 
 /// An SVG document as an `image/svg+xml` answer.

@@ -358,3 +358,61 @@ fn response_answers_json_or_svg_on_request() {
         plot.body
     );
 }
+
+/// Issue 10 item 5: the text summary, by `?format=text` or `Accept: text/plain`;
+/// the JSON lists the governing rows unless `response.detail` is `all`.
+#[test]
+fn response_answers_text_on_request_and_json_by_detail() {
+    let dir = TempDir::new();
+    let server = Server::start(&dir, &[]);
+    let body = repo_file("api/examples/response.json");
+    let by_query = server.post("/v1/response?format=text", &body);
+    let by_accept = server.send(
+        "POST",
+        "/v1/response",
+        &[
+            ("accept", "text/plain"),
+            ("content-type", "application/json"),
+        ],
+        Some(&body),
+    );
+    for text in [&by_query, &by_accept] {
+        assert_eq!(text.status, 200, "{}", text.body);
+        assert_eq!(
+            text.header("content-type"),
+            Some("text/plain; charset=utf-8")
+        );
+        assert!(text.body.lines().count() <= 30, "{}", text.body);
+        assert!(text.body.contains("acsr-240-40"), "{}", text.body);
+        assert!(text.body.contains("EXCEEDS the limit"), "{}", text.body);
+    }
+    assert_eq!(by_query.body, by_accept.body);
+    // ?format=json wins over Accept: text/plain.
+    let json = server.send(
+        "POST",
+        "/v1/response?format=json",
+        &[("accept", "text/plain")],
+        Some(&body),
+    );
+    assert_eq!(json.header("content-type"), Some("application/json"));
+    let default = json.json();
+    assert_eq!(default["detail"], "worst");
+    let governing = default["summary"]["governing"].as_array().unwrap().len();
+    assert_eq!(default["resonances"].as_array().unwrap().len(), governing);
+    let worst = default["summary"]["worst"]["location"].as_str().unwrap();
+    assert!(by_query.body.contains(worst), "{}", by_query.body);
+
+    let mut all: Value = serde_json::from_str(&body).unwrap();
+    all["response"] = json!({"detail": "all"});
+    let answer = server.post("/v1/response", &all.to_string());
+    assert_eq!(answer.status, 200, "{}", answer.body);
+    let v = answer.json();
+    assert_eq!(v["resonances"].as_array().unwrap().len(), 120);
+    assert_eq!(v["summary"], default["summary"]);
+
+    all["response"] = json!({"detail": "full"});
+    let p = assert_problem(&server.post("/v1/response", &all.to_string()), 422);
+    assert_eq!(error_paths(&p), ["response.detail"], "{p}");
+    let p = assert_problem(&server.post("/v1/response?format=txt", &body), 400);
+    assert!(p["detail"].as_str().unwrap().contains("\"text\""), "{p}");
+}
