@@ -1,8 +1,8 @@
 //! Answers as text a line engineer reads on one screen (at most about 30
 //! lines of at most [`MAX_COLUMNS`] characters): the CLI's `--format text`
 //! and the service's `text/plain`. The JSON stays the full answer; the text
-//! reads only its summary and says how many assumptions the JSON holds, so
-//! the two cannot disagree.
+//! is drawn from that same answer (its summary, limit and fatigue summary)
+//! and says how many assumptions the JSON holds, so the two cannot disagree.
 //!
 //! The renderers are built from small helpers meant for every answer that
 //! gets a text form: a labelled line ([`field`]), a fixed-width table
@@ -41,15 +41,7 @@ pub fn response_text(out: &ResponseOutput) -> String {
     lines.push(field("Limit", limit_line(&out.limit)));
     lines.push(String::new());
     lines.extend(worst_lines(s));
-    if let Some(life) = out.fatigue.as_ref().and_then(|f| f.worst.as_ref()) {
-        let years = life
-            .life_years
-            .map_or("infinite".to_string(), |y| format!("{y:.3e} years"));
-        lines.push(field(
-            "Fatigue",
-            format!("shortest life {years} at {}", life.location),
-        ));
-    }
+    lines.extend(fatigue_line(out));
     lines.push(String::new());
     lines.extend(governing_lines(&s.governing));
     lines.push(String::new());
@@ -81,20 +73,23 @@ fn case_lines(span: &SpanSummary) -> Vec<String> {
             format!("{}, tension {tension}", distance(span.length_m)),
         ),
     ];
-    if span.dampers.is_empty() {
-        lines.push(field("Dampers", "none (bare span)"));
+    lines.extend(damper_lines(&span.dampers));
+    lines
+}
+
+/// The dampers end by end, each with its distance and the arm facing the
+/// tower; "none" for a bare span.
+fn damper_lines(dampers: &[DamperSummary]) -> Vec<String> {
+    if dampers.is_empty() {
+        return vec![field("Dampers", "none (bare span)")];
     }
-    for (i, end) in [End::A, End::B].into_iter().enumerate() {
-        if span.dampers.is_empty() {
-            break;
-        }
-        let items: Vec<String> = span
-            .dampers
+    let mut lines = Vec::new();
+    for (label, end) in [("Dampers", End::A), ("", End::B)] {
+        let items: Vec<String> = dampers
             .iter()
             .filter(|d| d.end == end)
             .map(damper_item)
             .collect();
-        let label = if i == 0 { "Dampers" } else { "" };
         let head = format!("end {end:?}: ");
         if items.is_empty() {
             lines.push(field(label, format!("{head}none")));
@@ -171,30 +166,45 @@ fn worst_lines(s: &ResponseSummary) -> Vec<String> {
         field(
             "Worst",
             format!(
-                "{}, x = {}, at {} (wind {}){}",
+                "{}, x = {}, at {} (wind {})",
                 w.location,
                 distance(w.x_m),
                 frequency(w.frequency_hz),
                 wind_speed(w.wind_speed_m_s),
-                status_note(w.status)
             ),
         ),
         field(
             "",
             format!(
-                "{} against {}: ratio {}",
+                "{} against {}: ratio {}{}",
                 strain(w.strain_pp_ue),
                 strain(s.limit_strain_pp_ue),
-                ratio_verdict(w.ratio)
+                ratio_verdict(w.ratio),
+                status_note(w.status)
             ),
         ),
     ]
 }
 
+/// With a wind climate: the shortest fatigue life and where.
+fn fatigue_line(out: &ResponseOutput) -> Option<String> {
+    let life = out.fatigue.as_ref()?.worst.as_ref()?;
+    let years = match life.life_years {
+        None => "infinite".to_string(),
+        Some(y) if y < 10.0 => format!("{y:.1} years"),
+        Some(y) if y < 1e6 => format!("{y:.0} years"),
+        Some(y) => format!("{y:.1e} years"),
+    };
+    Some(field(
+        "Fatigue",
+        format!("shortest life {years}, at {}", life.location),
+    ))
+}
+
 /// What a reader must know of a balance that did not simply converge.
 fn status_note(status: BalanceStatus) -> &'static str {
     match status {
-        BalanceStatus::WindLimited => " (wind-limited: an upper estimate)",
+        BalanceStatus::WindLimited => " (wind-limited: upper estimate)",
         BalanceStatus::Converged
         | BalanceStatus::NoSustainedVibration
         | BalanceStatus::NotASpanResonance => "",

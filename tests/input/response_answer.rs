@@ -236,3 +236,30 @@ fn e_reasons(e: OperationError) -> Vec<String> {
         other => panic!("{other:?}"),
     }
 }
+
+/// The service's most dampers (4 per end) and a wind climate still fit one screen.
+#[test]
+fn the_text_of_a_crowded_span_fits_one_screen() {
+    let mut case = with_response(json!({"points": 40}));
+    let damper = |end: &str, d: f64| json!({"damper": "thesis-4r", "end": end, "distance_m": d});
+    case["dampers"] = json!([1.1, 2.0, 3.0, 4.0]
+        .iter()
+        .flat_map(|&d| [damper("A", d), damper("B", d)])
+        .collect::<Vec<_>>());
+    case["wind"]["distribution"] = json!({"weibull": {"shape": 2, "scale_m_s": 4}});
+    let out = operations::response(&case.to_string()).unwrap();
+    let text = operations::text::response_text(&out);
+    let lines: Vec<&str> = text.lines().collect();
+    assert!(lines.len() <= 30, "{} lines:\n{text}", lines.len());
+    for line in &lines {
+        assert!(line.chars().count() <= 100, "too wide: {line:?}");
+        assert!(!line.ends_with('…'), "cut: {line:?}");
+    }
+    for n in 1..=8 {
+        assert!(
+            text.contains(&format!("#{n} thesis-4r")),
+            "#{n} missing:\n{text}"
+        );
+    }
+    assert!(text.contains("Fatigue"), "{text}");
+}
