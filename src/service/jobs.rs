@@ -10,7 +10,7 @@
 
 use super::limits::admit;
 use super::problem::Problem;
-use super::routes::{svg_response, wants_svg, AppState, Body};
+use super::routes::{svg_response, text_response, wants_svg, wants_text, AppState, Body};
 use super::store::{
     rfc3339_utc, Cancelled, Inserted, JobError, JobRecord, JobStatus, ListQuery, NewJob,
 };
@@ -168,24 +168,47 @@ pub async fn submit(
     }
 }
 
-/// `GET /v1/optimisations/{id}`: the job, or with `?format=svg` (or
-/// `Accept: image/svg+xml`) the bar chart of its result.
+/// `GET /v1/optimisations/{id}`: the job; with `?format=svg` (or `Accept:
+/// image/svg+xml`) the bar chart of its result; with `?format=text` (or
+/// `Accept: text/plain`) its one-screen summary.
 pub async fn get(
     State(state): State<AppState>,
     Path(id): Path<String>,
     headers: HeaderMap,
     uri: Uri,
 ) -> Result<Response, Problem> {
-    let svg = wants_svg(&headers, &uri)?;
+    let text = wants_text(&headers, &uri)?;
+    let svg = !text && wants_svg(&headers, &uri)?;
     let lookup = id.clone();
     let Some(job) = store_call(&state.jobs.store, move |s| s.get(&lookup)).await? else {
         return Err(Problem::not_found(format!("no optimisation job {id}")));
     };
-    if svg {
+    if text {
+        summary_text(job).map(text_response)
+    } else if svg {
         bar_chart(job).map(svg_response)
     } else {
         Ok(Json(view(job, true)).into_response())
     }
+}
+
+/// The text summary of a succeeded job's result; any other job has none: 409.
+fn summary_text(job: JobRecord) -> Result<String, Problem> {
+    let result = match (job.status, &job.result) {
+        (JobStatus::Succeeded, Some(result)) => result,
+        (status, _) => {
+            return Err(Problem::conflict(format!(
+                "job {} has status {status}; its summary exists once it has succeeded",
+                job.id
+            )))
+        }
+    };
+    crate::operations::text::optimisation_text(result).ok_or_else(|| {
+        Problem::internal(format!(
+            "the stored result of job {} cannot be summarised",
+            job.id
+        ))
+    })
 }
 
 /// The bar chart of a succeeded job, drawn from its stored request and
