@@ -104,7 +104,7 @@ impl Damper {
         let (base, masses) = id.split_once(SPLIT_MARK)?;
         let (a, b) = masses.split_once('-')?;
         let m = [a.parse::<f64>().ok()?, b.parse::<f64>().ok()?];
-        (m.iter().all(|x| x.is_finite() && *x > 0.0)).then_some((base, m))
+        m.iter().all(|x| x.is_finite()).then_some((base, m))
     }
 }
 

@@ -5,6 +5,7 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod installable;
 mod optimiser;
 mod optimiser_constraints;
 mod robust_box;

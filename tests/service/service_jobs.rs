@@ -245,6 +245,19 @@ fn a_job_runs_to_success_with_progress_and_result() {
         "{result}"
     );
     assert!(done["progress"]["phase"].is_string(), "{done}");
+    // The same answer as one screen of text, by Accept or by query.
+    let text = server.send("GET", &location, &[("accept", "text/plain")], None);
+    assert_eq!(text.status, 200, "{}", text.body);
+    assert_eq!(
+        text.header("content-type"),
+        Some("text/plain; charset=utf-8")
+    );
+    assert!(text.body.starts_with("Damper design:"), "{}", text.body);
+    assert!(text.body.lines().count() <= 32, "{}", text.body);
+    assert_eq!(
+        server.get(&format!("{location}?format=text")).body,
+        text.body
+    );
     assert!(
         !result["by_count"].as_array().unwrap().is_empty(),
         "{result}"
