@@ -1,8 +1,10 @@
 //! An optimisation with up to 3 dampers per end, positions and counterweight
 //! mass split, 3 scenarios (15/20/25 % RTS), the full band, on the 372 m ACSR
-//! 240/40 span (examples/optimise-mass-split-372m.json), searched on the
-//! judge, with the modal and harmonic-balance cross-checks of every reported
-//! design. Budget (docs/interfaces.md "Performance budgets"): ≤ 10 s.
+//! 240/40 span (examples/optimise-mass-split-372m.json), on the robust
+//! objective (placement tolerance, tension band, wind guard), rounded,
+//! verified, with the cross-checks of the chosen design and, as the span is
+//! not protected, the alternatives. Budget (docs/interfaces.md "Performance
+//! budgets"): ≤ 10 s.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;

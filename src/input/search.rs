@@ -285,7 +285,7 @@ fn tb273_tension(resolved: &ResolvedCase, p: &mut Resolver) -> Option<Tb273Tensi
     Some(Tb273Tension {
         tension_n,
         label: format!(
-            "H/w ≤ {h_over_w_m:.0} m, terrain category 2: {:.1} kN{rts}",
+            "{:.1} kN{rts}, H/w {h_over_w_m:.0} m",
             tension_n / 1e3
         ),
     })

@@ -11,7 +11,7 @@
 use super::objective::{EvalError, Objective};
 use super::space::{DesignSpace, Slot};
 use super::spec::{Candidates, SearchSpec, Tb273Tension};
-use super::{grown_starts, install_and_judge, search, Alternative, Judged, SLP_ITERATIONS};
+use super::{grown_starts, install_and_judge, search, Alternative, Judged, Polish, SLP_ITERATIONS};
 use crate::model::placement::heavier_arm;
 use crate::model::Damper;
 use rayon::prelude::*;
@@ -135,7 +135,8 @@ fn tb273_tension(
 }
 
 /// The robust refinement from `slots` in the space of `spec` (half the
-/// search's iterations: a local check, not a search), rounded and judged.
+/// search's iterations, rounded but not polished: a local check of what the
+/// change gives, not a search), judged.
 fn refine_from(
     objective: &Objective,
     spec: &SearchSpec,
@@ -146,5 +147,12 @@ fn refine_from(
     let space = DesignSpace::new(spec, n);
     let x0 = space.encode(slots);
     let (x, _) = search::refine(objective, &space, &x0, SLP_ITERATIONS / 2)?;
-    install_and_judge(objective, spec, &space, &space.decode(&x), target)
+    install_and_judge(
+        objective,
+        spec,
+        &space,
+        &space.decode(&x),
+        target,
+        Polish::RoundOnly,
+    )
 }

@@ -441,7 +441,7 @@ fn search_every_count(
                 .map_or_else(Vec::new, |j: &Judged| grown_starts(spec, &j.slots));
             search_count(objective, spec, &space, rules, &grown)?
         };
-        let judged = install_and_judge(objective, spec, &space, &slots, target)?;
+        let judged = install_and_judge(objective, spec, &space, &slots, target, Polish::Descend)?;
         objective.verified(best_so_far(&judged.design));
         found.push(judged);
     }
@@ -553,6 +553,7 @@ fn install_and_judge(
     space: &DesignSpace,
     slots: &[Slot],
     target: f64,
+    polish_with: Polish,
 ) -> Result<Judged, EvalError> {
     let candidates =
         install::rounded_candidates(slots, &spec.installation, space.mirror, spec.min_spacing_m);
@@ -564,12 +565,24 @@ fn install_and_judge(
         .into_iter()
         .min_by(|a, b| a.1.total_cmp(&b.1))
         .unwrap_or((&candidates[0], f64::INFINITY));
-    let polished = polish(objective, spec, space, (rounded.0.clone(), rounded.1))?;
-    judge_design(objective, spec, &polished, target, false)
+    let installed = match polish_with {
+        Polish::Descend => polish(objective, spec, space, (rounded.0.clone(), rounded.1))?,
+        Polish::RoundOnly => rounded.0.clone(),
+    };
+    judge_design(objective, spec, &installed, target, false)
+}
+
+/// Whether a rounded design is polished on the printed grid: the answer's
+/// designs are; the alternatives of a `not_protected` verdict, checks of
+/// what a change would give, are only rounded.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Polish {
+    Descend,
+    RoundOnly,
 }
 
 /// Sweeps of the polish at most.
-const POLISH_SWEEPS: usize = 12;
+const POLISH_SWEEPS: usize = 8;
 
 /// Descent on the printed grid: each searched distance one placement step
 /// either way, the best move taken while it improves the robust objective,

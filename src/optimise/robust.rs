@@ -10,7 +10,8 @@
 //!
 //! Sampling. Tension: the band's two edges and the scenario's own. Placement:
 //! per end, every damper at −, 0 and + its tolerance (the 3ⁿ points of the
-//! box: corners, edge midpoints, centre), each end independently of the
+//! box: corners, edge midpoints, centre; above two per end its corners,
+//! centre and each damper alone at ±), each end independently of the
 //! other (the judge pairs every end variant with the other end's most
 //! reflecting one, `worst_over_variants`). While the search runs, the band's
 //! edges and the box's corners only ([`Sampling::Search`]): the worst of a
@@ -73,7 +74,8 @@ pub(crate) enum Sampling {
     /// The corners of the box and the edges of the band (the search).
     Search,
     /// Every damper at −, 0 and + its tolerance (3ⁿ per end, the corners,
-    /// edge midpoints and centre of the box) and the band's centre too:
+    /// edge midpoints and centre of the box; above two per end the corners,
+    /// the centre and each damper alone at ±) and the band's centre too:
     /// every design reported.
     Full,
     /// A k-point grid across ±tolerance on each damper of an end (k^n
@@ -135,9 +137,33 @@ pub(crate) fn placement_offsets(n: usize, tolerance_m: f64, sampling: Sampling) 
     }
     match sampling {
         Sampling::Grid(k) => return grid_offsets(n, k.max(2), tolerance_m),
-        Sampling::Full => return grid_offsets(n, 3, tolerance_m),
+        Sampling::Full if n <= FULL_GRID_UP_TO => return grid_offsets(n, 3, tolerance_m),
+        Sampling::Full => return corners_centre_and_axes(n, tolerance_m),
         Sampling::Search => {}
     }
+    corners(n, tolerance_m)
+}
+
+/// Dampers per end up to which a reported design is judged on the whole
+/// 3ⁿ grid; above, on its corners, centre and each damper alone at ±
+/// (2ⁿ + 2n + 1 points: 15 for three, 25 for four, against 27 and 81).
+const FULL_GRID_UP_TO: usize = 2;
+
+fn corners_centre_and_axes(n: usize, tolerance_m: f64) -> Vec<Vec<f64>> {
+    let mut list = vec![vec![0.0; n]];
+    for k in 0..n {
+        for sign in [-1.0, 1.0] {
+            let mut o = vec![0.0; n];
+            o[k] = sign * tolerance_m;
+            list.push(o);
+        }
+    }
+    list.extend(corners(n, tolerance_m));
+    list
+}
+
+/// The 2ⁿ corners of the box ±tolerance.
+fn corners(n: usize, tolerance_m: f64) -> Vec<Vec<f64>> {
     let mut list = Vec::new();
     for corner in 0..(1usize << n) {
         list.push(

@@ -82,6 +82,6 @@ pub struct SearchSpec {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Tb273Tension {
     pub tension_n: f64,
-    /// How it was found, for the answer: "20.9 kN, 24.2 % RTS (H/w 2158 m, terrain 2)".
+    /// How it was found, for the answer: "20.9 kN, 24.2 % RTS, H/w 2158 m".
     pub label: String,
 }
