@@ -284,10 +284,7 @@ fn tb273_tension(resolved: &ResolvedCase, p: &mut Resolver) -> Option<Tb273Tensi
     p.assume(format!("CIGRE TB 273 screening: LD/m = {ld_m:.2} m³/kg, terrain category 2 (open, flat): H/w ≤ {h_over_w_m:.0} m, T ≤ {:.1} kN{rts}", tension_n / 1e3));
     Some(Tb273Tension {
         tension_n,
-        label: format!(
-            "{:.1} kN{rts}, H/w {h_over_w_m:.0} m",
-            tension_n / 1e3
-        ),
+        label: format!("{:.1} kN{rts}, H/w {h_over_w_m:.0} m", tension_n / 1e3),
     })
 }
 
