@@ -311,7 +311,10 @@ pub struct VariantRow {
 /// so end A's worst pairing is with the end-B variant of largest |R_B| at
 /// that frequency, and likewise for B (checked against every pairing in
 /// tests/physics/travelling_wave_variants.rs). The models must share the
-/// span (length, conductor, tension, supports) and their clamp layout.
+/// span (length, conductor, tension, supports) and their clamp layout. One
+/// row per grid frequency; a row at a local maximum of the worst ratio is
+/// replaced by the refined peak between its neighbours (`refine_peaks`),
+/// at that peak's frequency.
 pub fn worst_over_variants(
     models: &[TravellingWaveModel],
     settings: &AeolianSettings,

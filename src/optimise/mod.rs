@@ -167,8 +167,8 @@ pub struct RobustnessOut {
     pub guard_m_s: f64,
     pub placement_step_m: f64,
     pub mass_step_kg: f64,
-    /// Placement variants judged per end for the largest count, as reported:
-    /// the centre and the corners of the box.
+    /// Placement variants judged per end for the largest count, as reported
+    /// (docs/physics.md §10 "Sampling").
     pub placement_variants: usize,
 }
 

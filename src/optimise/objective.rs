@@ -1,7 +1,12 @@
-//! The optimiser's objective: the worst strain ratio of a design over the
-//! band, over every scenario and every counted clamp location, on the judge
-//! (the travelling-wave model, docs/physics.md §7a). Also the whole vector of those ratios, which the minimax refinement
-//! linearises as its constraints. Counts evaluations and honours cancellation.
+//! The optimiser's objectives, all on the judge (the travelling-wave model,
+//! docs/physics.md §7a): the robust one (`robust`: the worst strain ratio
+//! over placement tolerance, tension band and wind guard, every scenario and
+//! every counted clamp, docs/physics.md §10), the global search's cheaper
+//! view of it (the design as printed at the tension band's edges), and the
+//! design as printed with its cross-checks (7b, 7c). Each also gives the
+//! whole vector of ratios, which the minimax refinement linearises as its
+//! constraints. Counts evaluations, reports progress (phase, ETA, the best
+//! verified design) and honours cancellation.
 
 use super::control::{BestSoFar, CancelToken, Progress};
 use super::robust::{self, RobustCase, RobustEvaluation, Robustness, Sampling};

@@ -2,9 +2,10 @@
 //! particle swarm over the unit cube of the design space, seeded, evaluating
 //! each swarm in parallel (rayon) — the landscape has many local minima
 //! because every damper position interacts with every loop length in the
-//! band. Local: sequential linear programming on the minimax in epigraph form,
-//! min t s.t. g_k(x) + ∇g_k·dx ≤ t inside a trust region, solved by clarabel,
-//! with forward-difference gradients of every band ratio g_k.
+//! band; it runs on the objective's cheap view (`Objective::evaluate`).
+//! Local: sequential linear programming on the robust objective's minimax in
+//! epigraph form, min t s.t. g_k(x) + ∇g_k·dx ≤ t inside a trust region,
+//! solved by clarabel, with forward-difference gradients of every ratio g_k.
 
 use super::objective::{EvalError, Evaluation, Objective};
 use super::space::DesignSpace;
