@@ -181,7 +181,8 @@ impl JobStore for SqliteStore {
         let text = serde_json::to_string(progress).map_err(backend)?;
         self.with(|conn| {
             conn.execute(
-                "UPDATE jobs SET progress = ?2 WHERE id = ?1 AND status = 'running'",
+                // A cancelled job keeps its last progress: the best verified design so far.
+                "UPDATE jobs SET progress = ?2 WHERE id = ?1 AND status IN ('running', 'cancelled')",
                 params![id, text],
             )
             .map(|_| ())

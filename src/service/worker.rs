@@ -281,7 +281,18 @@ impl Jobs {
             Ok(true) => {
                 tracing::info!(job = %id, status, elapsed_s = started.elapsed().as_secs_f64(), "job finished")
             }
-            Ok(false) => tracing::info!(job = %id, "job was cancelled; its outcome is discarded"),
+            Ok(false) => {
+                // Cancelled meanwhile: the outcome goes, the best verified design so far stays.
+                if let Some(p) = sink.latest() {
+                    let (store, fin_id) = (self.store.clone(), id.to_string());
+                    if let Err(e) =
+                        store_call(&store, move |s| s.record_progress(&fin_id, &p)).await
+                    {
+                        tracing::warn!(job = %id, error = %e, "storing a cancelled job's last progress");
+                    }
+                }
+                tracing::info!(job = %id, "job was cancelled; its outcome is discarded, its last progress kept")
+            }
             Err(e) => tracing::error!(job = %id, error = %e, "storing the outcome"),
         }
     }

@@ -426,3 +426,25 @@ fn a_succeeded_job_answers_its_bar_chart_as_svg() {
     assert_eq!(json.json()["status"], "succeeded");
     assert_problem(&server.get(&format!("{href}?format=png")), 400);
 }
+
+/// Issue 10: a cancelled job keeps its best verified design so far in its
+/// progress (the outcome is discarded, the design found is not).
+#[test]
+fn a_cancelled_job_keeps_its_best_verified_design() {
+    let dir = TempDir::new();
+    let server = Server::start(&dir, &[]);
+    let (location, _) = submitted(&server, &heavy_optimisation());
+    let seen = server.wait_job(&location, Duration::from_secs(120), |j| {
+        j["progress"]["best"]["per_end"] == json!([1, 1]) || finished(j)
+    });
+    assert_eq!(seen["status"], "running", "{seen}");
+    let c = server.delete(&location);
+    assert_eq!(c.status, 200, "{}", c.body);
+    std::thread::sleep(Duration::from_millis(1500));
+    let j = server.get(&location).json();
+    assert_eq!(j["status"], "cancelled", "{j}");
+    let best = &j["progress"]["best"];
+    assert!(best["worst_ratio"].is_number(), "{j}");
+    assert!(!best["dampers"].as_array().unwrap().is_empty(), "{j}");
+    assert_eq!(j["progress"]["best_ratio"], best["worst_ratio"], "{j}");
+}
