@@ -1030,11 +1030,7 @@ impl PreparedOptimisation {
     ) -> Result<OptimiseOutput, OperationError> {
         let mut assumptions = self.assumptions;
         let result =
-            crate::optimise::optimise(self.problem, cancel, on_progress).map_err(|e| match e {
-                EvalError::Cancelled => OperationError::Cancelled,
-                EvalError::Response(f) => OperationError::from_compute(f, "search"),
-                EvalError::Search(s) => OperationError::Compute(ComputeFailure::Search(s)),
-            })?;
+            crate::optimise::optimise(self.problem, cancel, on_progress).map_err(search_failure)?;
         assumptions.extend(result.notes.iter().cloned());
         Ok(OptimiseOutput {
             result,
@@ -1055,11 +1051,16 @@ impl PreparedOptimisation {
     ) -> Result<f64, OperationError> {
         crate::optimise::judge_mirrored(&self.problem, distances_m, resolution)
             .map(|(worst, _)| worst)
-            .map_err(|e| match e {
-                EvalError::Cancelled => OperationError::Cancelled,
-                EvalError::Response(f) => OperationError::from_compute(f, "search"),
-                EvalError::Search(s) => OperationError::Compute(ComputeFailure::Search(s)),
-            })
+            .map_err(search_failure)
+    }
+}
+
+/// The optimiser's failure as the operation's.
+fn search_failure(e: EvalError) -> OperationError {
+    match e {
+        EvalError::Cancelled => OperationError::Cancelled,
+        EvalError::Response(f) => OperationError::from_compute(f, "search"),
+        EvalError::Search(s) => OperationError::Compute(ComputeFailure::Search(s)),
     }
 }
 

@@ -457,7 +457,7 @@ const GROWN_PLACES: usize = 5;
 /// the new damper does little.
 fn grown_starts(spec: &SearchSpec, previous: &[Slot]) -> Vec<Vec<Slot>> {
     let [lo, hi] = spec.distance_m;
-    let Some(model) = previous.first().or(None) else {
+    let Some(model) = previous.first() else {
         return Vec::new();
     };
     (0..GROWN_PLACES)
@@ -623,8 +623,9 @@ fn best_so_far(design: &Design) -> control::BestSoFar {
     }
 }
 
-/// A design judged at report resolution on the robust objective and, with
-/// `cross_check` (and `search.verify`), on 7b and 7c as printed.
+/// A design judged at report resolution on the robust objective and, as
+/// printed, on the judge (and with `cross_check` and `search.verify`, on 7b
+/// and 7c).
 fn judge_design(
     objective: &Objective,
     spec: &SearchSpec,
@@ -633,35 +634,62 @@ fn judge_design(
     cross_check: bool,
 ) -> Result<Judged, EvalError> {
     let robust = objective.robust(slots, Resolution::Report)?;
-    let (nominal, checks) =
-        objective.report_ratios(slots, REPORT_BAND_POINTS, cross_check && spec.verify)?;
-    let harmonic_balance = checks.map(|c| c.1);
-    let ratios = ModelRatios {
-        travelling_wave: robust.worst,
-        nominal,
-        modal: checks.map(|c| c.0),
-        harmonic_balance,
-        harmonic_above_judge: harmonic_balance.is_some_and(|h| h > HARMONIC_FLAG_RATIO * nominal),
-    };
     let band = objective.scenarios[0].settings.speed_m_s;
     let near_band_edge = robust
         .at
         .as_ref()
         .is_some_and(|w| robust::near_band_edge(w, band));
-    let worst_ratio = ratios.judged();
-    Ok(Judged {
+    let judged = Judged {
         slots: slots.to_vec(),
         design: Design {
             per_end: per_end(slots),
             dampers: entries(slots),
-            worst_ratio,
+            worst_ratio: robust.worst,
             worst: robust.at,
             guard_worst: robust.guard,
             near_band_edge,
-            meets_margin: worst_ratio <= target,
-            ratios,
+            meets_margin: robust.worst <= target,
+            ratios: ModelRatios {
+                travelling_wave: robust.worst,
+                nominal: robust.worst,
+                modal: None,
+                harmonic_balance: None,
+                harmonic_above_judge: false,
+            },
         },
-    })
+    };
+    as_printed(objective, spec, judged, target, cross_check)
+}
+
+/// The judged design's ratios as printed: the judge and, with
+/// `cross_check` (and `search.verify`), 7b and 7c; its judged ratio is the
+/// robust one, or 7c where it flags the judge. Its robust result is kept,
+/// not recomputed.
+fn as_printed(
+    objective: &Objective,
+    spec: &SearchSpec,
+    mut judged: Judged,
+    target: f64,
+    cross_check: bool,
+) -> Result<Judged, EvalError> {
+    let (nominal, checks) = objective.report_ratios(
+        &judged.slots,
+        REPORT_BAND_POINTS,
+        cross_check && spec.verify,
+    )?;
+    let harmonic_balance = checks.map(|c| c.1);
+    let ratios = ModelRatios {
+        travelling_wave: judged.design.ratios.travelling_wave,
+        nominal,
+        modal: checks.map(|c| c.0),
+        harmonic_balance,
+        harmonic_above_judge: harmonic_balance.is_some_and(|h| h > HARMONIC_FLAG_RATIO * nominal),
+    };
+    let d = &mut judged.design;
+    d.worst_ratio = ratios.judged();
+    d.meets_margin = d.worst_ratio <= target;
+    d.ratios = ratios;
+    Ok(judged)
 }
 
 /// The verdict: the fewest dampers whose robust ratio meets the target and
@@ -673,7 +701,7 @@ fn choose(
     target: f64,
 ) -> Result<(Verdict, Judged), EvalError> {
     for j in by_count.iter().filter(|j| j.design.worst_ratio <= target) {
-        let checked = judge_design(objective, spec, &j.slots, target, true)?;
+        let checked = as_printed(objective, spec, j.clone(), target, true)?;
         if checked.design.meets_margin {
             return Ok((Verdict::Recommended, checked));
         }
@@ -684,6 +712,6 @@ fn choose(
         .ok_or_else(|| EvalError::Search("no damper count fits the distance range".into()))?;
     Ok((
         Verdict::NotProtected,
-        judge_design(objective, spec, &best.slots, target, true)?,
+        as_printed(objective, spec, best.clone(), target, true)?,
     ))
 }

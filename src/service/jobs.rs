@@ -192,17 +192,21 @@ pub async fn get(
     }
 }
 
-/// The text summary of a succeeded job's result; any other job has none: 409.
+/// A succeeded job's result; any other job has none to show `what` of: 409,
+/// as cancelling a finished job is.
+fn succeeded_result<'a>(job: &'a JobRecord, what: &str) -> Result<&'a serde_json::Value, Problem> {
+    match (job.status, &job.result) {
+        (JobStatus::Succeeded, Some(result)) => Ok(result),
+        (status, _) => Err(Problem::conflict(format!(
+            "job {} has status {status}; its {what} exists once it has succeeded",
+            job.id
+        ))),
+    }
+}
+
+/// The text summary of a succeeded job's result.
 fn summary_text(job: JobRecord) -> Result<String, Problem> {
-    let result = match (job.status, &job.result) {
-        (JobStatus::Succeeded, Some(result)) => result,
-        (status, _) => {
-            return Err(Problem::conflict(format!(
-                "job {} has status {status}; its summary exists once it has succeeded",
-                job.id
-            )))
-        }
-    };
+    let result = succeeded_result(&job, "summary")?;
     crate::operations::text::optimisation_text(result).ok_or_else(|| {
         Problem::internal(format!(
             "the stored result of job {} cannot be summarised",
@@ -211,19 +215,9 @@ fn summary_text(job: JobRecord) -> Result<String, Problem> {
     })
 }
 
-/// The bar chart of a succeeded job, drawn from its stored request and
-/// result; any other job has no result to draw: 409, as cancelling a
-/// finished job is.
+/// The bar chart of a succeeded job, drawn from its stored request and result.
 fn bar_chart(job: JobRecord) -> Result<String, Problem> {
-    let result = match (job.status, &job.result) {
-        (JobStatus::Succeeded, Some(result)) => result,
-        (status, _) => {
-            return Err(Problem::conflict(format!(
-                "job {} has status {status}; its bar chart exists once it has succeeded",
-                job.id
-            )))
-        }
-    };
+    let result = succeeded_result(&job, "bar chart")?;
     stored_optimisation_svg(&job.request, result).map_err(|e| {
         Problem::internal(format!(
             "the stored result of job {} cannot be drawn: {e}",

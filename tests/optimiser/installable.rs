@@ -6,27 +6,14 @@
 //! band (checked with the `response` operation, an independent path); a
 //! cancelled run keeps its best verified design; the text fits one screen.
 
-use serde_json::{json, Value};
+use crate::optimiser::{case, run};
+use serde_json::json;
 use std::sync::Mutex;
 use stockbridge::operations::{self, text::optimisation_text};
 use stockbridge::optimise::control::{CancelToken, Progress};
 
+/// The span of `optimiser::case`.
 const LENGTH_M: f64 = 150.0;
-
-fn case(search: Value) -> Value {
-    json!({
-        "conductor": "acsr-240-40",
-        "span": {"length_m": LENGTH_M, "tension": {"rts_percent": 20}},
-        "wind": {"speed_m_s": [1, 7]},
-        "limit": {"strain_pp_ue": 150},
-        "search": search
-    })
-}
-
-fn run(c: &Value) -> Value {
-    let out = operations::optimise(&c.to_string(), &|_| {}, &CancelToken::new()).unwrap();
-    serde_json::to_value(out).unwrap()
-}
 
 fn on_step(x: f64, step: f64) -> bool {
     ((x / step) - (x / step).round()).abs() < 1e-9

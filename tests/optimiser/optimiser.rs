@@ -10,7 +10,8 @@ use stockbridge::operations::{self, Prepare, PreparedOptimisation};
 use stockbridge::optimise::control::{CancelToken, Progress};
 use stockbridge::optimise::Resolution;
 
-fn case(search: Value) -> Value {
+/// The 150 m ACSR 240/40 span at 20 % RTS with this search.
+pub(crate) fn case(search: Value) -> Value {
     json!({
         "conductor": "acsr-240-40",
         "span": {"length_m": 150, "tension": {"rts_percent": 20}},
@@ -20,7 +21,8 @@ fn case(search: Value) -> Value {
     })
 }
 
-fn run(c: &Value) -> Value {
+/// The optimisation's JSON answer.
+pub(crate) fn run(c: &Value) -> Value {
     let out = operations::optimise(&c.to_string(), &|_| {}, &CancelToken::new()).unwrap();
     serde_json::to_value(out).unwrap()
 }
