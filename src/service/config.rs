@@ -46,6 +46,33 @@ pub struct ServeArgs {
     /// then stay `running` in the database and are queued again at the next start.
     #[arg(long, default_value_t = 10.0)]
     pub shutdown_grace_s: f64,
+    /// Connections held at once; past it a new one is answered 503 and closed.
+    /// Lowered at start-up to leave 64 file descriptors under the process's limit.
+    #[arg(long, default_value_t = 512)]
+    pub max_connections: usize,
+    /// Seconds a client has to send a request's complete headers, from when the
+    /// server starts waiting for them (connection opened, or previous answer
+    /// sent): slow headers and idle keep-alive connections are closed past it.
+    #[arg(long, default_value_t = 10.0)]
+    pub header_read_timeout_s: f64,
+    /// Seconds a client has to send a request's complete body (408 past it).
+    #[arg(long, default_value_t = 30.0)]
+    pub body_read_timeout_s: f64,
+    /// Seconds an answer may wait for a client that takes none of it before
+    /// the connection is closed.
+    #[arg(long, default_value_t = 30.0)]
+    pub idle_timeout_s: f64,
+    /// Log lines as human-readable text or as one JSON object per line
+    /// (each request's lines carry its `request_id`).
+    #[arg(long, value_enum, default_value_t = LogFormat::Text)]
+    pub log_format: LogFormat,
+}
+
+/// How log lines are written on stderr.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum LogFormat {
+    Text,
+    Json,
 }
 
 /// `stockbridge healthcheck` arguments.
@@ -67,6 +94,7 @@ pub struct Limits {
     pub max_pending_requests: usize,
     pub job_timeout: Duration,
     pub max_dampers_per_end: usize,
+    pub body_read_timeout: Duration,
 }
 
 /// The resolved server configuration.
@@ -80,6 +108,8 @@ pub struct Config {
     /// Bearer token every route but health and readiness requires.
     pub token: Option<String>,
     pub shutdown_grace: Duration,
+    pub connections: super::listener::ConnectionLimits,
+    pub log_format: LogFormat,
 }
 
 fn seconds(name: &str, s: f64) -> Result<Duration, String> {
@@ -106,7 +136,11 @@ impl ServeArgs {
         if self.max_body_bytes == 0 {
             return Err("--max-body-bytes must be at least 1".into());
         }
+        if self.max_connections == 0 {
+            return Err("--max-connections must be at least 1".into());
+        }
         let token = std::env::var(TOKEN_ENV).ok().filter(|t| !t.is_empty());
+        let request_timeout = seconds("request-timeout-s", self.request_timeout_s)?;
         Ok(Config {
             addr: self.addr,
             db: self.db,
@@ -114,13 +148,22 @@ impl ServeArgs {
             queue: self.queue,
             limits: Limits {
                 max_body_bytes: self.max_body_bytes,
-                request_timeout: seconds("request-timeout-s", self.request_timeout_s)?,
+                request_timeout,
                 max_pending_requests: self.max_pending_requests.unwrap_or(4 * cores).max(1),
                 job_timeout: seconds("job-timeout-s", self.job_timeout_s)?,
                 max_dampers_per_end: self.max_dampers_per_end,
+                body_read_timeout: seconds("body-read-timeout-s", self.body_read_timeout_s)?,
             },
             token,
             shutdown_grace: seconds("shutdown-grace-s", self.shutdown_grace_s)?,
+            connections: super::listener::ConnectionLimits {
+                max_connections: super::listener::effective_max_connections(self.max_connections),
+                header_read_timeout: seconds("header-read-timeout-s", self.header_read_timeout_s)?,
+                idle_timeout: seconds("idle-timeout-s", self.idle_timeout_s)?,
+                // Requests in flight at shutdown get as long as a request may take.
+                shutdown_timeout: request_timeout + Duration::from_secs(1),
+            },
+            log_format: self.log_format,
         })
     }
 }

@@ -1,12 +1,16 @@
 //! Prometheus metrics in the text exposition format, counted by hand: a few
 //! counters and one latency histogram do not justify a metrics framework.
 //!
-//! Requests are labelled by route *template* (`/v1/optimisations/{id}`), never
-//! by the raw path, so ids cannot blow up the number of series. Job gauges
-//! are read from the store at scrape time, so they are right after a restart.
+//! Every label value comes from a fixed set, so no client can grow the
+//! number of series: requests are labelled by route *template*
+//! (`/v1/optimisations/{id}`, or `unmatched`), never by the raw path, and by
+//! method only if it is one HTTP defines (anything else is `other`). Job
+//! gauges are read from the store at scrape time, so they are right after
+//! a restart.
 
 use super::store::JobStatus;
 use axum::extract::{MatchedPath, Request, State};
+use axum::http::Method;
 use axum::middleware::Next;
 use axum::response::Response;
 use std::collections::BTreeMap;
@@ -29,9 +33,28 @@ struct Latency {
 #[derive(Default)]
 pub struct Metrics {
     /// (method, route, status) → requests.
-    requests: Mutex<BTreeMap<(String, String, u16), u64>>,
+    requests: Mutex<BTreeMap<(&'static str, String, u16), u64>>,
     /// (method, route) → latency.
-    latency: Mutex<BTreeMap<(String, String), Latency>>,
+    latency: Mutex<BTreeMap<(&'static str, String), Latency>>,
+}
+
+/// The method as a label: one of the methods HTTP defines, or `other`.
+pub(crate) fn method_label(method: &Method) -> &'static str {
+    const KNOWN: [Method; 9] = [
+        Method::GET,
+        Method::POST,
+        Method::PUT,
+        Method::DELETE,
+        Method::HEAD,
+        Method::OPTIONS,
+        Method::PATCH,
+        Method::CONNECT,
+        Method::TRACE,
+    ];
+    KNOWN
+        .iter()
+        .find(|m| *m == method)
+        .map_or("other", Method::as_str)
 }
 
 /// Gauges known only at scrape time.
@@ -45,12 +68,10 @@ pub(crate) struct Snapshot {
 }
 
 impl Metrics {
-    fn observe(&self, method: &str, route: &str, status: u16, elapsed_s: f64) {
-        let key = (method.to_string(), route.to_string());
+    fn observe(&self, method: &'static str, route: &str, status: u16, elapsed_s: f64) {
+        let key = (method, route.to_string());
         if let Ok(mut requests) = self.requests.lock() {
-            *requests
-                .entry((key.0.clone(), key.1.clone(), status))
-                .or_default() += 1;
+            *requests.entry((key.0, key.1.clone(), status)).or_default() += 1;
         }
         if let Ok(mut latency) = self.latency.lock() {
             let l = latency.entry(key).or_default();
@@ -173,7 +194,7 @@ pub async fn track(
     next: Next,
 ) -> Response {
     let started = Instant::now();
-    let method = request.method().as_str().to_string();
+    let method = method_label(request.method());
     let route = request
         .extensions()
         .get::<MatchedPath>()
@@ -181,8 +202,8 @@ pub async fn track(
     let response = next.run(request).await;
     let elapsed_s = started.elapsed().as_secs_f64();
     let status = response.status().as_u16();
-    metrics.observe(&method, &route, status, elapsed_s);
-    tracing::debug!(%method, %route, status, elapsed_ms = elapsed_s * 1e3, "request");
+    metrics.observe(method, &route, status, elapsed_s);
+    tracing::debug!(method, %route, status, elapsed_ms = elapsed_s * 1e3, "request");
     response
 }
 
@@ -211,5 +232,12 @@ mod tests {
         assert!(text.contains("route=\"/v1/modes\",le=\"+Inf\"} 3"));
         assert!(text.contains("stockbridge_jobs{status=\"queued\"} 2"));
         assert!(text.contains("stockbridge_job_queue_depth 2"));
+    }
+
+    #[test]
+    fn unknown_methods_share_one_label() {
+        assert_eq!(method_label(&Method::POST), "POST");
+        let odd = Method::from_bytes(&[b'X'; 1000]).unwrap();
+        assert_eq!(method_label(&odd), "other");
     }
 }

@@ -9,6 +9,11 @@
 //!   implementation. The store owns persistence; [`worker`] owns
 //!   execution, the bounded queue, cancellation and the job time limit.
 //! - [`compute`]: synchronous computations on a dedicated pool with a time limit.
+//! - [`listener`]: accepts connections, with the connection cap and the
+//!   header-read and write-stall timeouts; [`body`]: what a JSON body must be
+//!   (media type, size, read timeout, no repeated keys).
+//! - [`request`]: a request id on every answer and log line; every error
+//!   answer as our own problem document.
 //! - [`problem`]: every error as `application/problem+json`.
 //! - [`auth`], [`metrics`], [`limits`], [`openapi`]: bearer token,
 //!   Prometheus text, request limits, the served contract.
@@ -19,14 +24,17 @@
 //! so they run before any new submission.
 
 pub mod auth;
+pub mod body;
 pub mod compute;
 pub mod config;
 pub mod healthcheck;
 pub mod jobs;
 pub mod limits;
+pub mod listener;
 pub mod metrics;
 pub mod openapi;
 pub mod problem;
+pub mod request;
 pub mod routes;
 pub mod sqlite;
 pub mod store;
@@ -45,7 +53,7 @@ use worker::{store_call, Jobs, MAX_ATTEMPTS};
 /// `stockbridge serve`: configure, log to stderr, run until SIGTERM/ctrl-c.
 pub fn serve_blocking(args: ServeArgs) -> Result<(), String> {
     let config = args.into_config()?;
-    init_tracing();
+    init_tracing(config.log_format);
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .thread_name("stockbridge-io")
@@ -58,16 +66,24 @@ pub fn serve_blocking(args: ServeArgs) -> Result<(), String> {
     result
 }
 
-fn init_tracing() {
+fn init_tracing(format: config::LogFormat) {
     let level = std::env::var(config::LOG_ENV)
         .ok()
         .and_then(|v| v.parse::<tracing::Level>().ok())
         .unwrap_or(tracing::Level::INFO);
-    let _ = tracing_subscriber::fmt()
+    let builder = tracing_subscriber::fmt()
         .with_writer(std::io::stderr)
         .with_max_level(level)
-        .with_target(false)
-        .try_init();
+        .with_target(false);
+    let _ = match format {
+        config::LogFormat::Text => builder.try_init(),
+        // One object per line; a request's lines carry its span (`request_id`).
+        config::LogFormat::Json => builder
+            .json()
+            .with_current_span(true)
+            .with_span_list(false)
+            .try_init(),
+    };
 }
 
 /// Run the server with `config` until a shutdown signal.
@@ -153,17 +169,23 @@ async fn listen(config: &Config, state: routes::AppState) -> Result<(), String> 
         workers = config.workers,
         queue = config.queue,
         auth = config.token.is_some(),
+        max_connections = config.connections.max_connections,
         "serving"
     );
     let ready = state.ready.clone();
-    axum::serve(listener, routes::router(state))
-        .with_graceful_shutdown(async move {
-            shutdown_signal().await;
-            ready.store(false, Ordering::SeqCst);
-            tracing::info!("shutting down: no new connections, finishing requests");
-        })
-        .await
-        .map_err(|e| format!("serving: {e}"))
+    let shutdown = async move {
+        shutdown_signal().await;
+        ready.store(false, Ordering::SeqCst);
+        tracing::info!("shutting down: no new connections, finishing requests");
+    };
+    listener::serve(
+        listener,
+        routes::router(state),
+        config.connections.clone(),
+        shutdown,
+    )
+    .await;
+    Ok(())
 }
 
 /// Give running jobs the grace period; those still running stay `running`.

@@ -5,6 +5,7 @@
 //! The router is built from [`route_table`], the one list of routes, so the
 //! tests can check that each of them is in `api/openapi.yaml`.
 
+pub(crate) use super::body::Body;
 use super::compute::Compute;
 use super::config::Limits;
 use super::jobs;
@@ -12,12 +13,12 @@ use super::limits::admit;
 use super::metrics::{self, Metrics, Snapshot};
 use super::problem::Problem;
 use super::worker::{store_call, Jobs};
-use super::{auth, openapi};
+use super::{auth, openapi, request};
 use crate::catalogue::Catalogue;
 use crate::operations::{
     self, PreparedImpedance, PreparedModes, PreparedResponse, ResponseOutputs,
 };
-use axum::extract::{DefaultBodyLimit, FromRequest, Query, Request, State};
+use axum::extract::{DefaultBodyLimit, Query, State};
 use axum::http::{header, HeaderMap, HeaderValue, Method, StatusCode, Uri};
 use axum::middleware::from_fn_with_state;
 use axum::response::{IntoResponse, Response};
@@ -97,31 +98,8 @@ pub fn router(state: AppState) -> Router {
         .layer(DefaultBodyLimit::max(state.limits.max_body_bytes))
         .layer(from_fn_with_state(state.clone(), auth::require_token))
         .layer(from_fn_with_state(state.metrics.clone(), metrics::track))
+        .layer(axum::middleware::from_fn(request::identify))
         .with_state(state)
-}
-
-/// A request body as text, with 413 and 400 as problems.
-pub struct Body(pub String);
-
-impl FromRequest<AppState> for Body {
-    type Rejection = Problem;
-
-    async fn from_request(request: Request, state: &AppState) -> Result<Self, Problem> {
-        match String::from_request(request, state).await {
-            Ok(text) => Ok(Body(text)),
-            Err(rejection) if rejection.status() == StatusCode::PAYLOAD_TOO_LARGE => {
-                Err(Problem::new(
-                    StatusCode::PAYLOAD_TOO_LARGE,
-                    "body-too-large",
-                    format!(
-                        "the request body is larger than this server's limit of {} bytes",
-                        state.limits.max_body_bytes
-                    ),
-                ))
-            }
-            Err(rejection) => Err(Problem::bad_request(rejection.body_text())),
-        }
-    }
 }
 
 async fn modes(State(state): State<AppState>, Body(body): Body) -> Result<Response, Problem> {

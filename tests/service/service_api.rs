@@ -343,7 +343,10 @@ fn response_answers_json_or_svg_on_request() {
     let json = server.send(
         "POST",
         "/v1/response?format=json",
-        &[("accept", "image/svg+xml")],
+        &[
+            ("accept", "image/svg+xml"),
+            ("content-type", "application/json"),
+        ],
         Some(&body),
     );
     assert_eq!(json.header("content-type"), Some("application/json"));
@@ -441,7 +444,10 @@ fn response_answers_text_on_request_and_json_by_detail() {
     let json = server.send(
         "POST",
         "/v1/response?format=json",
-        &[("accept", "text/plain")],
+        &[
+            ("accept", "text/plain"),
+            ("content-type", "application/json"),
+        ],
         Some(&body),
     );
     assert_eq!(json.header("content-type"), Some("application/json"));

@@ -88,8 +88,45 @@ impl Server {
         Self::spawn(db.to_path_buf(), args, envs)
     }
 
+    /// Start a server on a fresh database under an open-file limit of `max_open_files`.
+    pub fn start_with_open_file_limit(dir: &TempDir, max_open_files: u64, args: &[&str]) -> Server {
+        let args: Vec<String> = args.iter().map(|s| s.to_string()).collect();
+        Self::spawn_limited(
+            dir.0.join("jobs.sqlite"),
+            args,
+            Vec::new(),
+            Some(max_open_files),
+        )
+    }
+
     fn spawn(db: PathBuf, args: Vec<String>, envs: Vec<(String, String)>) -> Server {
+        Self::spawn_limited(db, args, envs, None)
+    }
+
+    fn spawn_limited(
+        db: PathBuf,
+        args: Vec<String>,
+        envs: Vec<(String, String)>,
+        max_open_files: Option<u64>,
+    ) -> Server {
         let mut command = Command::new(env!("CARGO_BIN_EXE_stockbridge"));
+        if let Some(n) = max_open_files {
+            use std::os::unix::process::CommandExt;
+            // SAFETY: setrlimit is async-signal-safe; the closure allocates nothing.
+            unsafe {
+                command.pre_exec(move || {
+                    let limit = libc::rlimit {
+                        rlim_cur: n as libc::rlim_t,
+                        rlim_max: n as libc::rlim_t,
+                    };
+                    if libc::setrlimit(libc::RLIMIT_NOFILE, &limit) == 0 {
+                        Ok(())
+                    } else {
+                        Err(std::io::Error::last_os_error())
+                    }
+                });
+            }
+        }
         command
             .args(["serve", "--addr", "127.0.0.1:0", "--db"])
             .arg(&db)
