@@ -202,12 +202,15 @@ fn past_the_connection_cap_new_connections_get_503_and_health_recovers() {
 fn three_hundred_held_connections_under_a_256_descriptor_limit_leave_health_answering() {
     let dir = TempDir::new();
     let server = Server::start_with_open_file_limit(&dir, 256, &["--header-read-timeout-s", "2"]);
-    let applied = server
-        .log()
-        .iter()
-        .find(|l| l.contains("max_connections"))
-        .cloned()
-        .unwrap_or_default();
+    // The cap applied is logged just after the listening line.
+    let deadline = Instant::now() + Duration::from_secs(5);
+    let applied = loop {
+        if let Some(line) = server.log().iter().find(|l| l.contains("max_connections")) {
+            break line.clone();
+        }
+        assert!(Instant::now() < deadline, "{:?}", server.log());
+        std::thread::sleep(Duration::from_millis(20));
+    };
     assert!(applied.contains("max_connections=192"), "{applied}");
     let held: Vec<TcpStream> = (0..300)
         .filter_map(|_| {
