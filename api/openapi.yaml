@@ -20,6 +20,7 @@ info:
     `/healthz` and `/readyz` requires `Authorization: Bearer <token>`.
   license:
     name: MIT OR Apache-2.0
+    identifier: MIT OR Apache-2.0
 servers:
   - url: http://127.0.0.1:8080
 security:
@@ -58,6 +59,7 @@ paths:
         '400': {$ref: '#/components/responses/Malformed'}
         '401': {$ref: '#/components/responses/Unauthorized'}
         '413': {$ref: '#/components/responses/TooLarge'}
+        '415': {$ref: '#/components/responses/UnsupportedMediaType'}
         '422': {$ref: '#/components/responses/Invalid'}
         '500': {$ref: '#/components/responses/Internal'}
         '503': {$ref: '#/components/responses/Unavailable'}
@@ -114,6 +116,7 @@ paths:
         '400': {$ref: '#/components/responses/Malformed'}
         '401': {$ref: '#/components/responses/Unauthorized'}
         '413': {$ref: '#/components/responses/TooLarge'}
+        '415': {$ref: '#/components/responses/UnsupportedMediaType'}
         '422': {$ref: '#/components/responses/Invalid'}
         '500': {$ref: '#/components/responses/Internal'}
         '503': {$ref: '#/components/responses/Unavailable'}
@@ -149,6 +152,7 @@ paths:
         '400': {$ref: '#/components/responses/Malformed'}
         '401': {$ref: '#/components/responses/Unauthorized'}
         '413': {$ref: '#/components/responses/TooLarge'}
+        '415': {$ref: '#/components/responses/UnsupportedMediaType'}
         '422': {$ref: '#/components/responses/Invalid'}
         '500': {$ref: '#/components/responses/Internal'}
         '503': {$ref: '#/components/responses/Unavailable'}
@@ -192,6 +196,7 @@ paths:
         '400': {$ref: '#/components/responses/Malformed'}
         '401': {$ref: '#/components/responses/Unauthorized'}
         '413': {$ref: '#/components/responses/TooLarge'}
+        '415': {$ref: '#/components/responses/UnsupportedMediaType'}
         '422': {$ref: '#/components/responses/Invalid'}
         '429': {$ref: '#/components/responses/QueueFull'}
         '503': {$ref: '#/components/responses/Unavailable'}
@@ -293,13 +298,7 @@ paths:
           description: Every conductor record.
           content:
             application/json:
-              schema:
-                type: object
-                required: [conductors]
-                properties:
-                  conductors:
-                    type: array
-                    items: {$ref: '#/components/schemas/ConductorData'}
+              schema: {$ref: '#/components/schemas/ConductorList'}
         '401': {$ref: '#/components/responses/Unauthorized'}
 
   /v1/catalog/dampers:
@@ -312,13 +311,7 @@ paths:
           description: Every damper record.
           content:
             application/json:
-              schema:
-                type: object
-                required: [dampers]
-                properties:
-                  dampers:
-                    type: array
-                    items: {$ref: '#/components/schemas/DamperData'}
+              schema: {$ref: '#/components/schemas/DamperList'}
         '401': {$ref: '#/components/responses/Unauthorized'}
 
   /healthz:
@@ -371,7 +364,7 @@ paths:
           description: The OpenAPI 3.1 document.
           content:
             application/json:
-              schema: {type: object}
+              schema: {$ref: '#/components/schemas/OpenApiDocument'}
         '401': {$ref: '#/components/responses/Unauthorized'}
 
 components:
@@ -400,7 +393,7 @@ components:
 
   responses:
     Malformed:
-      description: The body is not JSON, or a query parameter is malformed.
+      description: The body is not JSON (or repeats a key), or a query parameter is malformed.
       content:
         application/problem+json:
           schema: {$ref: '#/components/schemas/Problem'}
@@ -420,6 +413,11 @@ components:
           schema: {$ref: '#/components/schemas/Problem'}
     TooLarge:
       description: The body is larger than the server's limit (1 MiB unless configured).
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+    UnsupportedMediaType:
+      description: The body is sent as a media type other than JSON (`Content-Type` must be `application/json` or absent).
       content:
         application/problem+json:
           schema: {$ref: '#/components/schemas/Problem'}
@@ -453,44 +451,73 @@ components:
           schema: {$ref: '#/components/schemas/Problem'}
 
   schemas:
+    # Errors and small answers.
     Problem:
       type: object
       description: RFC 9457 problem details.
       required: [type, title, status, detail]
       properties:
         type: {type: string, description: 'A URI naming the kind of problem, e.g. `urn:stockbridge:problem:invalid-request`.'}
-        title: {type: string}
-        status: {type: integer}
-        detail: {type: string}
+        title: {type: string, description: The HTTP status's reason phrase.}
+        status: {type: integer, description: The HTTP status code.}
+        detail: {type: string, description: 'What was wrong, in words naming the field or the limit.'}
         errors:
           type: array
-          description: Present on 422.
+          description: 'Present on 422: every bad field (at most 100; see `errors_omitted`).'
           items: {$ref: '#/components/schemas/FieldError'}
+        errors_omitted:
+          type: integer
+          minimum: 1
+          description: 'Present on a 422 with more than 100 bad fields: how many are left out of `errors`.'
+        request_id:
+          type: string
+          description: The id of the request, as the server logged it; quote it when reporting a problem.
 
     FieldError:
       type: object
+      description: One bad field of a request.
       required: [path, reason]
       properties:
         path: {type: string, description: 'Path from the document root, e.g. `dampers[1].distance_m`; `$` for the whole document.'}
-        reason: {type: string}
+        reason: {type: string, description: What is wrong with it.}
 
     Status:
       type: object
+      description: The answer of a probe.
       required: [status]
       properties:
-        status: {type: string}
+        status: {type: string, description: '`ok` (liveness) or `ready` (readiness).'}
 
+    OpenApiDocument:
+      type: object
+      description: An OpenAPI 3.1 document (this one).
+
+    ConductorList:
+      type: object
+      description: The catalogue's conductors.
+      required: [conductors]
+      properties:
+        conductors:
+          type: array
+          items: {$ref: '#/components/schemas/ConductorData'}
+
+    DamperList:
+      type: object
+      description: The catalogue's dampers.
+      required: [dampers]
+      properties:
+        dampers:
+          type: array
+          items: {$ref: '#/components/schemas/DamperData'}
+
+    # Requests.
     Case:
       type: object
       description: One span; every operation takes it. Defaults are written back in `assumptions`.
       required: [conductor, span]
       additionalProperties: false
       properties:
-        conductor:
-          description: A catalogue id or a full conductor record.
-          oneOf:
-            - {type: string}
-            - {$ref: '#/components/schemas/ConductorData'}
+        conductor: {$ref: '#/components/schemas/ConductorChoice'}
         span: {$ref: '#/components/schemas/Span'}
         dampers:
           type: array
@@ -501,59 +528,86 @@ components:
         limit: {$ref: '#/components/schemas/Limit'}
         modes: {$ref: '#/components/schemas/ModesSelection'}
         mesh: {$ref: '#/components/schemas/Mesh'}
-        response:
-          type: object
-          additionalProperties: false
-          properties:
-            model: {type: string, enum: [travelling_wave, modal, harmonic_balance], description: 'travelling_wave (default): the judge, travelling waves between exact end models on a frequency grid; modal: damped modes of the whole span; harmonic_balance: the self-consistent distributed model at the judge''s governing frequencies (docs/physics.md §7).'}
-            points: {type: integer, minimum: 2, maximum: 5000, description: Travelling-wave frequencies across the band (default 120).}
-            governing: {type: integer, minimum: 1, maximum: 20, description: 'How many governing frequencies (local maxima of the worst ratio) the summary names and `detail: worst` lists; harmonic_balance: how many of the judge''s it solves (default 3).'}
-            detail: {type: string, enum: [worst, all], description: 'Which resonances the answer lists: worst (default), the rows at the governing frequencies; all, every frequency row. The summary, the worst clamp, the fatigue summary and the plot read every row either way.'}
+        response: {$ref: '#/components/schemas/ResponseSettings'}
         search: {$ref: '#/components/schemas/Search'}
+
+    ConductorChoice:
+      description: A catalogue id or a full conductor record.
+      oneOf:
+        - {type: string}
+        - {$ref: '#/components/schemas/ConductorData'}
+
+    DamperChoice:
+      description: A catalogue id or a full damper record.
+      oneOf:
+        - {type: string}
+        - {$ref: '#/components/schemas/DamperData'}
+
+    ResponseSettings:
+      type: object
+      description: How `POST /v1/response` computes and what it lists.
+      additionalProperties: false
+      properties:
+        model: {type: string, enum: [travelling_wave, modal, harmonic_balance], description: 'travelling_wave (default): the judge, travelling waves between exact end models on a frequency grid; modal: damped modes of the whole span; harmonic_balance: the self-consistent distributed model at the judge''s governing frequencies (docs/physics.md §7).'}
+        points: {type: integer, minimum: 2, maximum: 5000, description: Travelling-wave frequencies across the band (default 120).}
+        governing: {type: integer, minimum: 1, maximum: 20, description: 'How many governing frequencies (local maxima of the worst ratio) the summary names and `detail: worst` lists; harmonic_balance: how many of the judge''s it solves (default 3).'}
+        detail: {type: string, enum: [worst, all], description: 'Which resonances the answer lists: worst (default), the rows at the governing frequencies; all, every frequency row. The summary, the worst clamp, the fatigue summary and the plot read every row either way.'}
 
     Span:
       type: object
+      description: The span's length, tension and end supports.
       required: [length_m, tension]
       additionalProperties: false
       properties:
-        length_m: {type: number, exclusiveMinimum: 0}
-        tension:
-          type: object
-          description: Exactly one of the three.
-          additionalProperties: false
-          minProperties: 1
-          maxProperties: 1
-          properties:
-            newtons: {type: number}
-            rts_percent: {type: number, description: Percent of the conductor's rated tensile strength.}
-            h_over_w_m: {type: number, description: Catenary parameter H/w.}
-        supports:
-          description: Both ends, or one per end (default clamped).
-          oneOf:
-            - {type: string, enum: [clamped, pinned]}
-            - type: object
-              required: [a, b]
-              additionalProperties: false
-              properties:
-                a: {type: string, enum: [clamped, pinned]}
-                b: {type: string, enum: [clamped, pinned]}
+        length_m: {type: number, exclusiveMinimum: 0, description: Distance between the suspension clamps.}
+        tension: {$ref: '#/components/schemas/Tension'}
+        supports: {$ref: '#/components/schemas/Supports'}
+
+    Tension:
+      type: object
+      description: The conductor's tension; exactly one of the three.
+      additionalProperties: false
+      minProperties: 1
+      maxProperties: 1
+      properties:
+        newtons: {type: number, description: Tension in newtons.}
+        rts_percent: {type: number, description: Percent of the conductor's rated tensile strength.}
+        h_over_w_m: {type: number, description: Catenary parameter H/w.}
+
+    SupportKind:
+      type: string
+      description: How a span end is held.
+      enum: [clamped, pinned]
+
+    Supports:
+      description: Both ends, or one per end (default clamped).
+      oneOf:
+        - {$ref: '#/components/schemas/SupportKind'}
+        - {$ref: '#/components/schemas/EndSupports'}
+
+    EndSupports:
+      type: object
+      description: The support of each end.
+      required: [a, b]
+      additionalProperties: false
+      properties:
+        a: {$ref: '#/components/schemas/SupportKind'}
+        b: {$ref: '#/components/schemas/SupportKind'}
 
     DamperPlacement:
       type: object
+      description: One damper on the span.
       required: [damper, end, distance_m]
       additionalProperties: false
       properties:
-        damper:
-          description: A catalogue id or a full damper record.
-          oneOf:
-            - {type: string}
-            - {$ref: '#/components/schemas/DamperData'}
+        damper: {$ref: '#/components/schemas/DamperChoice'}
         end: {type: string, enum: [A, B], description: The span end the distance is measured from.}
         distance_m: {type: number, description: Clamp distance from that end's suspension clamp.}
         outer_arm: {type: string, description: Name of the arm facing the tower (default the heavier counterweight).}
 
     Wind:
       type: object
+      description: The wind band and the wind power laws.
       additionalProperties: false
       properties:
         speed_m_s:
@@ -566,38 +620,55 @@ components:
         turbulence_intensity: {type: number, description: Default 0.}
         travelling_wave_convention: {type: string, enum: [loop_max, energy], description: 'The amplitude the per-metre laws see on a partly travelling wave: loop_max (default) E = a⁺ + a⁻, energy E = √(2(a⁺² + a⁻²)).'}
         power_curve: {type: string, description: '`cigre` (default), `iec-61897` or a tabulated curve id.'}
-        distribution:
-          description: Wind climate for fatigue life.
-          oneOf:
-            - type: object
-              required: [weibull]
-              additionalProperties: false
-              properties:
-                weibull:
-                  type: object
-                  required: [shape, scale_m_s]
-                  additionalProperties: false
-                  properties:
-                    shape: {type: number}
-                    scale_m_s: {type: number}
-                    fraction: {type: number, description: 'Share of the year the wind is steady and across the line (default 1).'}
-            - type: object
-              required: [bins]
-              additionalProperties: false
-              properties:
-                bins:
-                  type: array
-                  items:
-                    type: object
-                    required: [from_m_s, to_m_s, hours_per_year]
-                    additionalProperties: false
-                    properties:
-                      from_m_s: {type: number}
-                      to_m_s: {type: number}
-                      hours_per_year: {type: number}
+        distribution: {$ref: '#/components/schemas/WindDistribution'}
+
+    WindDistribution:
+      description: Wind climate for fatigue life.
+      oneOf:
+        - {$ref: '#/components/schemas/WeibullDistribution'}
+        - {$ref: '#/components/schemas/BinnedDistribution'}
+
+    WeibullDistribution:
+      type: object
+      description: A Weibull distribution of wind speed.
+      required: [weibull]
+      additionalProperties: false
+      properties:
+        weibull: {$ref: '#/components/schemas/Weibull'}
+
+    Weibull:
+      type: object
+      description: Weibull parameters of the wind speed.
+      required: [shape, scale_m_s]
+      additionalProperties: false
+      properties:
+        shape: {type: number, description: Shape parameter k.}
+        scale_m_s: {type: number, description: Scale parameter c.}
+        fraction: {type: number, description: 'Share of the year the wind is steady and across the line (default 1).'}
+
+    BinnedDistribution:
+      type: object
+      description: Hours per year in wind speed bins.
+      required: [bins]
+      additionalProperties: false
+      properties:
+        bins:
+          type: array
+          items: {$ref: '#/components/schemas/WindBin'}
+
+    WindBin:
+      type: object
+      description: One wind speed bin.
+      required: [from_m_s, to_m_s, hours_per_year]
+      additionalProperties: false
+      properties:
+        from_m_s: {type: number}
+        to_m_s: {type: number}
+        hours_per_year: {type: number}
 
     SelfDamping:
       type: object
+      description: The conductor's self-damping law.
       additionalProperties: false
       properties:
         law: {type: string, description: 'A law id (default `kraus-hagedorn-1991`) or `foti-martinelli-2018`.'}
@@ -608,12 +679,12 @@ components:
 
     Limit:
       type: object
-      description: At most one of the three limits (default 150 µε peak-to-peak).
+      description: At most one of the three limits (default 150 µε peak to peak).
       additionalProperties: false
       properties:
-        strain_pp_ue: {type: number}
-        stress_zp_pa: {type: number}
-        endurance: {type: string, enum: [epri]}
+        strain_pp_ue: {type: number, description: 'Bending strain at 89 mm from the clamp, peak to peak, µε.'}
+        stress_zp_pa: {type: number, description: 'Poffenberger–Swart stress, zero to peak, Pa.'}
+        endurance: {type: string, enum: [epri], description: The EPRI endurance limit for the conductor's layers.}
         at:
           type: array
           description: Which clamps count (default both).
@@ -622,20 +693,29 @@ components:
     ModesSelection:
       description: The N lowest modes (default 10), or every mode in a band.
       oneOf:
-        - type: object
-          required: [count]
-          additionalProperties: false
-          properties:
-            count: {type: integer, minimum: 1}
-        - type: object
-          required: [from_hz, to_hz]
-          additionalProperties: false
-          properties:
-            from_hz: {type: number}
-            to_hz: {type: number}
+        - {$ref: '#/components/schemas/ModeCount'}
+        - {$ref: '#/components/schemas/ModeBand'}
+
+    ModeCount:
+      type: object
+      description: The N lowest modes.
+      required: [count]
+      additionalProperties: false
+      properties:
+        count: {type: integer, minimum: 1}
+
+    ModeBand:
+      type: object
+      description: Every mode in a band.
+      required: [from_hz, to_hz]
+      additionalProperties: false
+      properties:
+        from_hz: {type: number}
+        to_hz: {type: number}
 
     Mesh:
       type: object
+      description: Finite element mesh settings; every field optional.
       additionalProperties: false
       properties:
         elements_per_half_wave: {type: integer}
@@ -659,47 +739,10 @@ components:
           description: Candidate dampers (ids or records), or a family of mass splits.
           oneOf:
             - type: array
-              items:
-                oneOf:
-                  - {type: string}
-                  - {$ref: '#/components/schemas/DamperData'}
-            - type: object
-              required: [mass_split]
-              properties:
-                mass_split:
-                  type: object
-                  properties:
-                    total_kg:
-                      type: array
-                      items: {type: number}
-                      minItems: 2
-                      maxItems: 2
-                    ratio:
-                      type: array
-                      description: Heavier over lighter counterweight.
-                      items: {type: number}
-                      minItems: 2
-                      maxItems: 2
-                    base:
-                      oneOf:
-                        - {type: string}
-                        - {$ref: '#/components/schemas/DamperData'}
+              items: {$ref: '#/components/schemas/DamperChoice'}
+            - {$ref: '#/components/schemas/MassSplitFamily'}
         mirror_ends: {type: boolean}
-        scenarios:
-          type: object
-          properties:
-            tension_rts_percent:
-              type: array
-              items: {type: number}
-            strouhal:
-              type: array
-              items: {type: number}
-            turbulence_intensity:
-              type: array
-              items: {type: number}
-            self_damping:
-              type: array
-              items: {type: string}
+        scenarios: {$ref: '#/components/schemas/Scenarios'}
         orientation: {type: string, enum: [search, heavier_outer], description: 'Which arm faces the tower: searched (default) or the heavier.'}
         margin: {type: number}
         seed: {type: integer}
@@ -707,11 +750,64 @@ components:
         iterations: {type: integer, minimum: 1, maximum: 1000, description: Particle swarm iterations (default 25).}
         verify: {type: boolean, description: Cross-check reported designs on the modal model and the harmonic balance (default true).}
 
+    MassSplitFamily:
+      type: object
+      description: Candidate dampers made from one base damper by splitting its counterweight mass.
+      required: [mass_split]
+      properties:
+        mass_split: {$ref: '#/components/schemas/MassSplit'}
+
+    MassSplit:
+      type: object
+      description: The range of total counterweight mass and of the split.
+      properties:
+        total_kg:
+          type: array
+          items: {type: number}
+          minItems: 2
+          maxItems: 2
+        ratio:
+          type: array
+          description: Heavier over lighter counterweight.
+          items: {type: number}
+          minItems: 2
+          maxItems: 2
+        base: {$ref: '#/components/schemas/DamperChoice'}
+
+    Scenarios:
+      type: object
+      description: Conditions every design is judged under (each list one value per scenario axis).
+      properties:
+        tension_rts_percent:
+          type: array
+          items: {type: number}
+        strouhal:
+          type: array
+          items: {type: number}
+        turbulence_intensity:
+          type: array
+          items: {type: number}
+        self_damping:
+          type: array
+          items: {type: string}
+
     OptimisationRequest:
       description: A case (its `dampers` are ignored) with a `search`.
       allOf:
         - {$ref: '#/components/schemas/Case'}
 
+    ImpedanceRequest:
+      type: object
+      description: One damper and the frequencies to drive it at.
+      required: [damper]
+      additionalProperties: false
+      properties:
+        damper: {$ref: '#/components/schemas/DamperChoice'}
+        from_hz: {type: number, description: Default 5.}
+        to_hz: {type: number, description: Default 100.}
+        points: {type: integer, minimum: 2, maximum: 10000, description: Default 200.}
+
+    # Catalogue records (requests and answers).
     ConductorData:
       type: object
       description: A conductor record with the fields of data/conductors.json.
@@ -730,9 +826,12 @@ components:
         outer_strand_modulus_pa: {type: number}
         aluminium_layers: {type: integer}
         slip_curvature_alpha_per_m: {type: number}
-        safe_bending_amplitude_pp_mm:
-          type: object
-          additionalProperties: {type: number}
+        safe_bending_amplitude_pp_mm: {$ref: '#/components/schemas/SafeBendingAmplitudes'}
+
+    SafeBendingAmplitudes:
+      type: object
+      description: Safe bending amplitude at 89 mm from the clamp, peak to peak, mm, by source.
+      additionalProperties: {type: number}
 
     DamperData:
       type: object
@@ -749,95 +848,103 @@ components:
           type: array
           minItems: 2
           maxItems: 2
-          items:
-            type: object
-            required: [name, length_m, ei_nm2, mass_kg_m, counterweight_kg, inertia_kg_m2]
-            properties:
-              name: {type: string}
-              length_m: {type: number}
-              ei_nm2: {type: number}
-              mass_kg_m: {type: number}
-              loss_factor: {type: [number, 'null']}
-              counterweight_kg: {type: number}
-              inertia_kg_m2: {type: number}
-              cg_offset_m: {type: number}
+          items: {$ref: '#/components/schemas/DamperArm'}
 
+    DamperArm:
+      type: object
+      description: One messenger arm with its counterweight.
+      required: [name, length_m, ei_nm2, mass_kg_m, counterweight_kg, inertia_kg_m2]
+      properties:
+        name: {type: string}
+        length_m: {type: number}
+        ei_nm2: {type: number}
+        mass_kg_m: {type: number}
+        loss_factor: {type: [number, 'null']}
+        counterweight_kg: {type: number}
+        inertia_kg_m2: {type: number}
+        cg_offset_m: {type: number}
+
+    # Answers.
     ModesAnswer:
       type: object
-      required: [modes, dofs, assumptions]
+      description: The modes found, the model size and the assumptions made.
+      required: [modes, dofs, mesh, assumptions]
       properties:
         modes:
           type: array
-          items:
-            type: object
-            required: [index, frequency_hz]
-            properties:
-              index: {type: integer, description: 1 for the lowest mode.}
-              frequency_hz: {type: number}
+          items: {$ref: '#/components/schemas/Mode'}
         dofs: {type: integer, description: Degrees of freedom of the finite element model.}
-        mesh:
-          type: object
-          properties:
-            elements: {type: integer}
-            top_frequency_hz: {type: number}
-            elements_per_half_wave: {type: integer}
-            messenger_elements: {type: integer}
+        mesh: {$ref: '#/components/schemas/MeshUsed'}
         assumptions:
           type: array
           items: {type: string}
 
-    ImpedanceRequest:
+    Mode:
       type: object
-      required: [damper]
-      additionalProperties: false
+      description: One natural mode.
+      required: [index, frequency_hz]
       properties:
-        damper:
-          oneOf:
-            - {type: string}
-            - {$ref: '#/components/schemas/DamperData'}
-        from_hz: {type: number, description: Default 5.}
-        to_hz: {type: number, description: Default 100.}
-        points: {type: integer, minimum: 2, maximum: 10000, description: Default 200.}
+        index: {type: integer, description: 1 for the lowest mode.}
+        frequency_hz: {type: number}
+
+    MeshUsed:
+      type: object
+      description: The mesh the model was built on.
+      required: [elements, top_frequency_hz, elements_per_half_wave, messenger_elements]
+      properties:
+        elements: {type: integer}
+        top_frequency_hz: {type: number}
+        elements_per_half_wave: {type: integer}
+        messenger_elements: {type: integer}
 
     ImpedanceAnswer:
       type: object
+      description: The damper's impedance curve.
       required: [points, assumptions]
       properties:
-        damper: {type: string}
+        damper: {type: string, description: The catalogue id (absent for a damper record without one).}
         points:
           type: array
-          items:
-            type: object
-            required: [frequency_hz, impedance_ns_m, power_w_at_0_1_m_s]
-            properties:
-              frequency_hz: {type: number}
-              impedance_ns_m:
-                type: object
-                required: [magnitude, phase_deg]
-                properties:
-                  magnitude: {type: number}
-                  phase_deg: {type: number}
-              power_w_at_0_1_m_s: {type: number, description: Power dissipated at a clamp velocity of 0.1 m/s.}
+          items: {$ref: '#/components/schemas/ImpedancePoint'}
         assumptions:
           type: array
           items: {type: string}
 
+    ImpedancePoint:
+      type: object
+      description: The impedance at one frequency.
+      required: [frequency_hz, impedance_ns_m, power_w_at_0_1_m_s]
+      properties:
+        frequency_hz: {type: number}
+        impedance_ns_m: {$ref: '#/components/schemas/Impedance'}
+        power_w_at_0_1_m_s: {type: number, description: Power dissipated at a clamp velocity of 0.1 m/s.}
+
+    Impedance:
+      type: object
+      description: A complex impedance as magnitude and phase.
+      required: [magnitude, phase_deg]
+      properties:
+        magnitude: {type: number}
+        phase_deg: {type: number}
+
     Clamp:
       type: object
+      description: One clamp at one frequency.
       required: [location, kind, x_m, y_b_pp_m, stress_zp_pa, strain_zp_ue, strain_pp_ue, ratio, counted]
       properties:
         location: {type: string, description: 'e.g. `suspension A`, `damper 1 inner`.'}
         kind: {type: string, enum: [suspension, damper]}
         x_m: {type: number, description: Position of the clamp from end A.}
-        y_b_pp_m: {type: number, description: Bending amplitude at 89 mm from the clamp, peak to peak.}
-        stress_zp_pa: {type: number, description: Poffenberger–Swart stress, zero to peak.}
-        strain_zp_ue: {type: number}
-        strain_pp_ue: {type: number}
+        y_b_pp_m: {type: number, description: 'Bending amplitude at 89 mm from the clamp, peak to peak.'}
+        stress_zp_pa: {type: number, description: 'Poffenberger–Swart stress, zero to peak.'}
+        strain_zp_ue: {type: number, description: 'Bending strain at 89 mm, zero to peak, µε.'}
+        strain_pp_ue: {type: number, description: 'Bending strain at 89 mm, peak to peak, µε.'}
         ratio: {type: number, description: Ratio to the limit.}
         counted: {type: boolean, description: Whether this location counts toward `worst` (`limit.at`).}
 
     ResponseAnswer:
       type: object
+      description: The summary, the resonances over the band and the worst clamp.
       required: [summary, model, detail, resonances, worst, limit, band_hz, dofs, assumptions]
       properties:
         summary: {$ref: '#/components/schemas/ResponseSummary'}
@@ -846,70 +953,109 @@ components:
         resonances:
           type: array
           description: 'Every frequency row (`detail: all`), or only those at `summary.governing`, in band order (`detail: worst`).'
-          items:
-            type: object
-            required: [frequency_hz, wind_speed_m_s, y_max_zp_m, wind_limited, status, clamps, dampers, power_w]
-            properties:
-              frequency_hz: {type: number}
-              wind_speed_m_s: {type: number}
-              y_max_zp_m: {type: number, description: Largest antinode amplitude, zero to peak.}
-              wind_limited: {type: boolean}
-              reflection_abs: {type: array, items: {type: number}, minItems: 2, maxItems: 2, description: 'travelling_wave: |R_A|, |R_B|.'}
-              envelope_end_mid_ratio: {type: number, description: 'travelling_wave: the larger end''s loop amplitude over mid-span''s.'}
-              damper_local: {type: boolean, description: 'modal: more than half of the mode''s kinetic energy is in the dampers.'}
-              status: {type: string, enum: [converged, wind_limited, no_sustained_vibration, not_a_span_resonance]}
-              clamps:
-                type: array
-                items: {$ref: '#/components/schemas/Clamp'}
-              dampers:
-                type: array
-                items:
-                  type: object
-                  required: [index, power_w, counterweight_zp_m]
-                  properties:
-                    index: {type: integer, description: The damper's number in the case (1-based).}
-                    power_w: {type: number}
-                    counterweight_zp_m:
-                      type: array
-                      description: Counterweight amplitude of each arm, zero to peak, in the damper's arm order.
-                      items: {type: number}
-              power_w:
-                type: object
-                required: [wind, self_damping, dampers]
-                properties:
-                  wind: {type: number}
-                  self_damping: {type: number}
-                  dampers: {type: number}
+          items: {$ref: '#/components/schemas/Resonance'}
         worst:
           description: The worst counted clamp over the band; null when nothing counted vibrates.
           oneOf:
-            - type: object
-              required: [ratio, strain_pp_ue, frequency_hz, wind_speed_m_s, location]
-              properties:
-                ratio: {type: number}
-                strain_pp_ue: {type: number}
-                frequency_hz: {type: number}
-                wind_speed_m_s: {type: number}
-                location: {type: string}
+            - {$ref: '#/components/schemas/WorstClamp'}
             - {type: 'null'}
-        limit: {type: object, description: The limit used and where it applies.}
+        limit: {$ref: '#/components/schemas/LimitUsed'}
         band_hz: {type: array, items: {type: number}, minItems: 2, maxItems: 2}
         dofs: {type: integer}
-        fatigue:
-          type: object
-          description: With `wind.distribution`, Miner's damage per year on the CIGRE Safe Border Line.
-          properties:
-            curve: {type: string}
-            locations:
-              type: array
-              items: {$ref: '#/components/schemas/LocationLife'}
-            worst:
-              oneOf:
-                - {$ref: '#/components/schemas/LocationLife'}
-                - {type: 'null'}
+        fatigue: {$ref: '#/components/schemas/Fatigue'}
         assumptions:
           type: array
           items: {type: string}
+
+    Resonance:
+      type: object
+      description: The steady vibration at one frequency of the band.
+      required: [frequency_hz, wind_speed_m_s, y_max_zp_m, wind_limited, status, clamps, dampers, power_w]
+      properties:
+        frequency_hz: {type: number}
+        wind_speed_m_s: {type: number}
+        y_max_zp_m: {type: number, description: 'Largest antinode amplitude, zero to peak.'}
+        wind_limited: {type: boolean}
+        reflection_abs: {type: array, items: {type: number}, minItems: 2, maxItems: 2, description: 'travelling_wave: |R_A|, |R_B|.'}
+        envelope_end_mid_ratio: {type: number, description: 'travelling_wave: the larger end''s loop amplitude over mid-span''s.'}
+        damper_local: {type: boolean, description: 'modal: more than half of the mode''s kinetic energy is in the dampers.'}
+        status: {$ref: '#/components/schemas/ResonanceStatus'}
+        clamps:
+          type: array
+          items: {$ref: '#/components/schemas/Clamp'}
+        dampers:
+          type: array
+          items: {$ref: '#/components/schemas/DamperAtResonance'}
+        power_w: {$ref: '#/components/schemas/PowerBalance'}
+
+    ResonanceStatus:
+      type: string
+      description: How the energy balance at a frequency came out.
+      enum: [converged, wind_limited, no_sustained_vibration, not_a_span_resonance]
+
+    DamperAtResonance:
+      type: object
+      description: One damper at one frequency.
+      required: [index, power_w, counterweight_zp_m]
+      properties:
+        index: {type: integer, description: The damper's number in the case (1-based).}
+        power_w: {type: number, description: Power the damper dissipates.}
+        counterweight_zp_m:
+          type: array
+          description: "Counterweight amplitude of each arm, zero to peak, in the damper's arm order."
+          items: {type: number}
+
+    PowerBalance:
+      type: object
+      description: The power balance at one frequency, W.
+      required: [wind, self_damping, dampers]
+      properties:
+        wind: {type: number}
+        self_damping: {type: number}
+        dampers: {type: number}
+
+    WorstClamp:
+      type: object
+      description: The worst counted clamp over the band.
+      required: [ratio, strain_pp_ue, frequency_hz, wind_speed_m_s, location]
+      properties:
+        ratio: {type: number}
+        strain_pp_ue: {type: number, description: 'Bending strain at 89 mm, peak to peak, µε.'}
+        frequency_hz: {type: number}
+        wind_speed_m_s: {type: number}
+        location: {type: string}
+
+    LimitUsed:
+      type: object
+      description: 'The limit used (exactly one of `strain_pp_ue`, `stress_zp_pa`, `epri_endurance`) and where it applies.'
+      required: [at_suspension, at_damper]
+      properties:
+        strain_pp_ue: {type: number, description: 'Bending strain at 89 mm, peak to peak, µε.'}
+        stress_zp_pa: {type: number, description: 'Poffenberger–Swart stress, zero to peak, Pa.'}
+        epri_endurance: {$ref: '#/components/schemas/EpriEndurance'}
+        at_suspension: {type: boolean, description: Suspension clamps count.}
+        at_damper: {type: boolean, description: Damper clamps count.}
+
+    EpriEndurance:
+      type: object
+      description: The EPRI endurance limit for the conductor.
+      required: [stress_zp_pa, single_layer]
+      properties:
+        stress_zp_pa: {type: number, description: 'Poffenberger–Swart stress, zero to peak, Pa.'}
+        single_layer: {type: boolean, description: Whether the single-layer value applies.}
+
+    Fatigue:
+      type: object
+      description: With `wind.distribution`, Miner's damage per year on the CIGRE Safe Border Line.
+      properties:
+        curve: {type: string}
+        locations:
+          type: array
+          items: {$ref: '#/components/schemas/LocationLife'}
+        worst:
+          oneOf:
+            - {$ref: '#/components/schemas/LocationLife'}
+            - {type: 'null'}
 
     ClampAt:
       type: object
@@ -920,9 +1066,9 @@ components:
         wind_speed_m_s: {type: number}
         location: {type: string, description: 'e.g. `damper 1 outer`.'}
         x_m: {type: number, description: Position of the clamp from end A.}
-        strain_pp_ue: {type: number, description: Bending strain at 89 mm, peak to peak, µε.}
+        strain_pp_ue: {type: number, description: 'Bending strain at 89 mm, peak to peak, µε.'}
         ratio: {type: number, description: Value over the limit.}
-        status: {type: string, enum: [converged, wind_limited, no_sustained_vibration, not_a_span_resonance]}
+        status: {$ref: '#/components/schemas/ResonanceStatus'}
 
     ResponseSummary:
       type: object
@@ -937,37 +1083,44 @@ components:
           oneOf:
             - {$ref: '#/components/schemas/ClampAt'}
             - {type: 'null'}
-        limit_strain_pp_ue: {type: number, description: 'The limit as a peak-to-peak strain (a stress limit σ as 2σ/E_a), µε.'}
+        limit_strain_pp_ue: {type: number, description: 'The limit as a bending strain, peak to peak (a stress limit σ as 2σ/E_a), µε.'}
         verdict: {type: string, enum: [within_limit, exceeds_limit], description: 'within_limit when the worst ratio is at most 1.'}
         margin: {type: number, description: '1 − worst ratio: the share of the limit left (negative when exceeded).'}
         governing:
           type: array
           description: 'The governing frequencies, largest ratio first (at most `response.governing`), each at its worst counted clamp.'
           items: {$ref: '#/components/schemas/ClampAt'}
-        span:
-          type: object
-          required: [conductor, conductor_name, length_m, tension_n, tension_rts_percent, dampers]
-          properties:
-            conductor: {type: [string, 'null'], description: Catalogue id.}
-            conductor_name: {type: [string, 'null']}
-            length_m: {type: number}
-            tension_n: {type: number}
-            tension_rts_percent: {type: [number, 'null'], description: Null without the conductor's RTS.}
-            dampers:
-              type: array
-              items:
-                type: object
-                required: [number, damper, end, distance_m, outer_arm, outer_counterweight_kg]
-                properties:
-                  number: {type: integer, description: The damper's number in the case (1-based).}
-                  damper: {type: [string, 'null'], description: Catalogue id; null for a damper object without one.}
-                  end: {type: string, enum: [A, B]}
-                  distance_m: {type: number, description: From that end's suspension clamp, as the case gives it.}
-                  outer_arm: {type: string, description: The arm facing that end's tower.}
-                  outer_counterweight_kg: {type: number}
+        span: {$ref: '#/components/schemas/SpanSummary'}
+
+    SpanSummary:
+      type: object
+      description: The case in a few fields.
+      required: [conductor, conductor_name, length_m, tension_n, tension_rts_percent, dampers]
+      properties:
+        conductor: {type: [string, 'null'], description: Catalogue id.}
+        conductor_name: {type: [string, 'null']}
+        length_m: {type: number}
+        tension_n: {type: number}
+        tension_rts_percent: {type: [number, 'null'], description: Null without the conductor's RTS.}
+        dampers:
+          type: array
+          items: {$ref: '#/components/schemas/DamperSummary'}
+
+    DamperSummary:
+      type: object
+      description: One damper of the case.
+      required: [number, damper, end, distance_m, outer_arm, outer_counterweight_kg]
+      properties:
+        number: {type: integer, description: The damper's number in the case (1-based).}
+        damper: {type: [string, 'null'], description: Catalogue id; null for a damper object without one.}
+        end: {type: string, enum: [A, B]}
+        distance_m: {type: number, description: 'From that end''s suspension clamp, as the case gives it.'}
+        outer_arm: {type: string, description: The arm facing that end's tower.}
+        outer_counterweight_kg: {type: number}
 
     LocationLife:
       type: object
+      description: Fatigue damage and life at one clamp.
       required: [location, damage_per_year, life_years]
       properties:
         location: {type: string}
@@ -986,48 +1139,22 @@ components:
 
     OptimisationResult:
       type: object
+      description: The designs found, the rules of thumb and the recommendation.
       required: [recommended, by_count, baselines, scenarios, margin, distance_m, min_spacing_m, seed, evaluations, limit, assumptions]
       properties:
         recommended:
           description: The fewest dampers whose judged worst ratio is at most 1 − margin; else the best design found, with meets_margin false.
           oneOf:
-            - type: object
-              required: [per_end, dampers, worst_ratio, meets_margin]
-              properties:
-                per_end: {$ref: '#/components/schemas/PerEnd'}
-                dampers:
-                  type: array
-                  items: {$ref: '#/components/schemas/DamperPlacement'}
-                worst_ratio: {type: number, description: 'Judged: the travelling-wave ratio, or the harmonic balance''s where it is more than 5 % above.'}
-                ratios: {$ref: '#/components/schemas/ModelRatios'}
-                meets_margin: {type: boolean}
+            - {$ref: '#/components/schemas/RecommendedDesign'}
             - {type: 'null'}
         by_count:
           type: array
-          items:
-            type: object
-            required: [per_end, dampers, worst_ratio, ratios]
-            properties:
-              per_end: {$ref: '#/components/schemas/PerEnd'}
-              dampers:
-                type: array
-                items: {$ref: '#/components/schemas/DamperPlacement'}
-              worst_ratio: {type: number, description: Judged (see recommended.worst_ratio).}
-              ratios: {$ref: '#/components/schemas/ModelRatios'}
+          description: The best design found for each damper count.
+          items: {$ref: '#/components/schemas/Design'}
         baselines:
           type: array
           description: The rules of thumb scored on the same models.
-          items:
-            type: object
-            required: [name, per_end, dampers, worst_ratio, ratios]
-            properties:
-              name: {type: string}
-              per_end: {$ref: '#/components/schemas/PerEnd'}
-              dampers:
-                type: array
-                items: {$ref: '#/components/schemas/DamperPlacement'}
-              worst_ratio: {type: number}
-              ratios: {$ref: '#/components/schemas/ModelRatios'}
+          items: {$ref: '#/components/schemas/Baseline'}
         scenarios:
           type: array
           items: {type: string}
@@ -1036,10 +1163,48 @@ components:
         min_spacing_m: {type: number}
         seed: {type: integer}
         evaluations: {type: integer}
-        limit: {type: object}
+        limit: {$ref: '#/components/schemas/LimitUsed'}
         assumptions:
           type: array
           items: {type: string}
+
+    RecommendedDesign:
+      type: object
+      description: The design recommended.
+      required: [per_end, dampers, worst_ratio, meets_margin]
+      properties:
+        per_end: {$ref: '#/components/schemas/PerEnd'}
+        dampers:
+          type: array
+          items: {$ref: '#/components/schemas/DamperPlacement'}
+        worst_ratio: {type: number, description: 'Judged: the travelling-wave ratio, or the harmonic balance''s where it is more than 5 % above.'}
+        ratios: {$ref: '#/components/schemas/ModelRatios'}
+        meets_margin: {type: boolean}
+
+    Design:
+      type: object
+      description: The best design found with one damper count.
+      required: [per_end, dampers, worst_ratio, ratios]
+      properties:
+        per_end: {$ref: '#/components/schemas/PerEnd'}
+        dampers:
+          type: array
+          items: {$ref: '#/components/schemas/DamperPlacement'}
+        worst_ratio: {type: number, description: Judged (see recommended.worst_ratio).}
+        ratios: {$ref: '#/components/schemas/ModelRatios'}
+
+    Baseline:
+      type: object
+      description: A rule of thumb scored on the same models.
+      required: [name, per_end, dampers, worst_ratio, ratios]
+      properties:
+        name: {type: string}
+        per_end: {$ref: '#/components/schemas/PerEnd'}
+        dampers:
+          type: array
+          items: {$ref: '#/components/schemas/DamperPlacement'}
+        worst_ratio: {type: number}
+        ratios: {$ref: '#/components/schemas/ModelRatios'}
 
     PerEnd:
       type: array
@@ -1048,12 +1213,15 @@ components:
       minItems: 2
       maxItems: 2
 
+    # Jobs.
     JobStatus:
       type: string
+      description: Where a job is in its life.
       enum: [queued, running, succeeded, failed, cancelled]
 
     Progress:
       type: object
+      description: How far a job has got.
       required: [fraction, evaluations]
       properties:
         fraction: {type: number, minimum: 0, maximum: 1}
@@ -1062,6 +1230,7 @@ components:
 
     Job:
       type: object
+      description: An optimisation job.
       required: [id, status, created_at, started_at, finished_at, attempts, progress, href]
       properties:
         id: {type: string}
@@ -1077,20 +1246,23 @@ components:
         result:
           description: Present once succeeded.
           $ref: '#/components/schemas/OptimisationResult'
-        error:
-          type: object
-          description: Present once failed.
-          required: [message]
-          properties:
-            message: {type: string}
-            status: {type: integer, description: The HTTP status the same failure has on a synchronous route.}
-            errors:
-              type: array
-              items: {$ref: '#/components/schemas/FieldError'}
+        error: {$ref: '#/components/schemas/JobError'}
         href: {type: string, description: Path of this job.}
+
+    JobError:
+      type: object
+      description: Why a job failed; present once failed.
+      required: [message]
+      properties:
+        message: {type: string}
+        status: {type: integer, description: The HTTP status the same failure has on a synchronous route.}
+        errors:
+          type: array
+          items: {$ref: '#/components/schemas/FieldError'}
 
     JobList:
       type: object
+      description: One page of jobs, newest first.
       required: [jobs, next_cursor]
       properties:
         jobs:
