@@ -186,6 +186,7 @@ paths:
           headers:
             Location:
               description: Path of the job, `/v1/optimisations/{id}`.
+              required: true
               schema: {type: string}
             Idempotent-Replayed:
               description: '`true` when an earlier job with the same Idempotency-Key is returned.'
@@ -402,6 +403,7 @@ components:
       headers:
         WWW-Authenticate:
           description: '`Bearer`.'
+          required: true
           schema: {type: string}
       content:
         application/problem+json:
@@ -431,6 +433,7 @@ components:
       headers:
         Retry-After:
           description: Seconds to wait before retrying.
+          required: true
           schema: {type: integer}
       content:
         application/problem+json:
@@ -445,6 +448,7 @@ components:
       headers:
         Retry-After:
           description: Seconds to wait before retrying.
+          required: true
           schema: {type: integer}
       content:
         application/problem+json:
@@ -1130,23 +1134,30 @@ components:
     ModelRatios:
       type: object
       description: A design's worst ratio in each response model (docs/physics.md §7).
-      required: [travelling_wave, modal, harmonic_balance, harmonic_above_judge]
+      required: [travelling_wave, nominal, modal, harmonic_balance, harmonic_above_judge]
       properties:
-        travelling_wave: {type: number, description: The judge at the report's 120 frequencies.}
-        modal: {type: [number, 'null'], description: Damped modes of the whole span; null with search.verify false.}
-        harmonic_balance: {type: [number, 'null'], description: At the judge's governing frequencies; null with search.verify false.}
+        travelling_wave: {type: number, description: 'The judge on the robust objective, at the report''s frequency resolution.'}
+        nominal: {type: number, description: 'The judge on the design as printed: scenario tensions, band as asked.'}
+        modal: {type: [number, 'null'], description: Damped modes of the whole span as printed; null with search.verify false.}
+        harmonic_balance: {type: [number, 'null'], description: At the judge's governing frequencies as printed; null with search.verify false.}
         harmonic_above_judge: {type: boolean, description: 'The harmonic balance is more than 5 % above the judge: flagged, judged on it.'}
 
     OptimisationResult:
       type: object
-      description: The designs found, the rules of thumb and the recommendation.
-      required: [recommended, by_count, baselines, scenarios, margin, distance_m, min_spacing_m, seed, evaluations, limit, assumptions]
+      description: The recommendation (or the best design and what might change it), every count's best design and the rules of thumb.
+      required: [verdict, recommended, best, alternatives, by_count, baselines, designs, robustness, scenarios, margin, distance_m, min_spacing_m, seed, evaluations, limit, assumptions]
       properties:
+        verdict: {type: string, enum: [recommended, not_protected], description: '`recommended`: a design meets the limit with the margin; `not_protected`: none searched does.'}
         recommended:
-          description: The fewest dampers whose judged worst ratio is at most 1 − margin; else the best design found, with meets_margin false.
+          description: The fewest dampers whose judged worst ratio is at most 1 − margin; null when the verdict is not_protected.
           oneOf:
-            - {$ref: '#/components/schemas/RecommendedDesign'}
+            - {$ref: '#/components/schemas/Design'}
             - {type: 'null'}
+        best: {$ref: '#/components/schemas/Design'}
+        alternatives:
+          type: array
+          description: 'With not_protected: each change that might protect the span, evaluated.'
+          items: {$ref: '#/components/schemas/Alternative'}
         by_count:
           type: array
           description: The best design found for each damper count.
@@ -1155,56 +1166,148 @@ components:
           type: array
           description: The rules of thumb scored on the same models.
           items: {$ref: '#/components/schemas/Baseline'}
+        designs:
+          type: array
+          description: Every mass split the answer names, by the id to quote in a case.
+          items: {$ref: '#/components/schemas/NamedDamper'}
+        robustness: {$ref: '#/components/schemas/Robustness'}
         scenarios:
           type: array
+          description: The label of each scenario every design is judged under.
           items: {type: string}
-        margin: {type: number}
-        distance_m: {type: array, items: {type: number}, minItems: 2, maxItems: 2}
-        min_spacing_m: {type: number}
-        seed: {type: integer}
-        evaluations: {type: integer}
+        margin: {type: number, description: The share of the limit a recommended design leaves.}
+        distance_m: {type: array, items: {type: number}, minItems: 2, maxItems: 2, description: 'The [min, max] clamp distance searched.'}
+        min_spacing_m: {type: number, description: Least distance between two dampers at one end.}
+        seed: {type: integer, description: The seed of the search (the same seed gives the same answer).}
+        evaluations: {type: integer, description: Objective evaluations made.}
         limit: {$ref: '#/components/schemas/LimitUsed'}
         assumptions:
           type: array
           items: {type: string}
 
-    RecommendedDesign:
-      type: object
-      description: The design recommended.
-      required: [per_end, dampers, worst_ratio, meets_margin]
-      properties:
-        per_end: {$ref: '#/components/schemas/PerEnd'}
-        dampers:
-          type: array
-          items: {$ref: '#/components/schemas/DamperPlacement'}
-        worst_ratio: {type: number, description: 'Judged: the travelling-wave ratio, or the harmonic balance''s where it is more than 5 % above.'}
-        ratios: {$ref: '#/components/schemas/ModelRatios'}
-        meets_margin: {type: boolean}
-
     Design:
       type: object
-      description: The best design found with one damper count.
-      required: [per_end, dampers, worst_ratio, ratios]
+      description: One design as the answer prints it, installable, with its robust worst.
+      required: [per_end, dampers, worst_ratio, worst, guard_worst, near_band_edge, meets_margin, ratios]
       properties:
         per_end: {$ref: '#/components/schemas/PerEnd'}
         dampers:
           type: array
-          items: {$ref: '#/components/schemas/DamperPlacement'}
-        worst_ratio: {type: number, description: Judged (see recommended.worst_ratio).}
+          items: {$ref: '#/components/schemas/InstalledDamper'}
+        worst_ratio: {type: number, description: 'Judged: the robust travelling-wave ratio, or the harmonic balance''s where it is more than 5 % above.'}
+        worst:
+          description: Where and when the robust worst is; null when nothing counted vibrates.
+          oneOf:
+            - {$ref: '#/components/schemas/WorstCase'}
+            - {type: 'null'}
+        guard_worst:
+          description: The worst inside the wind guard (above the band's top); null when nothing counted vibrates there.
+          oneOf:
+            - {$ref: '#/components/schemas/WorstCase'}
+            - {type: 'null'}
+        near_band_edge: {type: boolean, description: The worst sits in the guard or within 2 % of a band edge.}
+        meets_margin: {type: boolean, description: The judged ratio is at most 1 − margin.}
+        ratios: {$ref: '#/components/schemas/ModelRatios'}
+
+    Alternative:
+      type: object
+      description: A change that might protect the span, and the design it gives (the fields of a Design).
+      required: [change, per_end, dampers, worst_ratio, worst, guard_worst, near_band_edge, meets_margin, ratios]
+      properties:
+        change: {type: string, description: 'What changes, in words.'}
+        per_end: {$ref: '#/components/schemas/PerEnd'}
+        dampers:
+          type: array
+          items: {$ref: '#/components/schemas/InstalledDamper'}
+        worst_ratio: {type: number, description: Judged (see Design.worst_ratio).}
+        worst:
+          oneOf:
+            - {$ref: '#/components/schemas/WorstCase'}
+            - {type: 'null'}
+        guard_worst:
+          oneOf:
+            - {$ref: '#/components/schemas/WorstCase'}
+            - {type: 'null'}
+        near_band_edge: {type: boolean}
+        meets_margin: {type: boolean}
         ratios: {$ref: '#/components/schemas/ModelRatios'}
 
     Baseline:
       type: object
-      description: A rule of thumb scored on the same models.
-      required: [name, per_end, dampers, worst_ratio, ratios]
+      description: A rule of thumb scored on the same models (the fields of a Design, and its name).
+      required: [name, per_end, dampers, worst_ratio, worst, guard_worst, near_band_edge, meets_margin, ratios]
       properties:
-        name: {type: string}
+        name: {type: string, description: The rule and where it puts the dampers.}
         per_end: {$ref: '#/components/schemas/PerEnd'}
         dampers:
           type: array
-          items: {$ref: '#/components/schemas/DamperPlacement'}
-        worst_ratio: {type: number}
+          items: {$ref: '#/components/schemas/InstalledDamper'}
+        worst_ratio: {type: number, description: Judged (see Design.worst_ratio).}
+        worst:
+          oneOf:
+            - {$ref: '#/components/schemas/WorstCase'}
+            - {type: 'null'}
+        guard_worst:
+          oneOf:
+            - {$ref: '#/components/schemas/WorstCase'}
+            - {type: 'null'}
+        near_band_edge: {type: boolean}
+        meets_margin: {type: boolean}
         ratios: {$ref: '#/components/schemas/ModelRatios'}
+
+    InstalledDamper:
+      type: object
+      description: A damper of a design, as it is installed.
+      required: [damper, end, distance_m, outer_arm, orientation]
+      properties:
+        damper: {$ref: '#/components/schemas/DamperChoice'}
+        end: {type: string, enum: [A, B], description: The span end the distance is measured from.}
+        distance_m: {type: number, description: 'From the centre of the suspension clamp to the centre of the damper clamp, rounded to the placement step.'}
+        outer_arm: {type: string, description: 'The arm toward the tower, by name.'}
+        orientation:
+          type: string
+          description: Which way round it is installed, in words.
+          enum: [heavier counterweight toward the tower, heavier counterweight toward mid-span, equal counterweights]
+
+    WorstCase:
+      type: object
+      description: Where and when a design is worst on the robust objective.
+      required: [ratio, scenario, tension_n, frequency_hz, wind_speed_m_s, clamp, offsets_m, in_guard]
+      properties:
+        ratio: {type: number}
+        scenario: {type: string, description: The scenario's label.}
+        tension_n: {type: number}
+        frequency_hz: {type: number}
+        wind_speed_m_s: {type: number}
+        clamp: {type: string, description: 'The clamp as the response names it, e.g. `damper 3 outer` (dampers numbered along the span from end A).'}
+        offsets_m:
+          type: array
+          description: 'Each damper''s offset from its printed distance in that case (positive toward mid-span), in the order of the design''s dampers.'
+          items: {type: number}
+        in_guard: {type: boolean, description: 'Above the band''s top, inside the guard.'}
+
+    NamedDamper:
+      type: object
+      description: A mass split of a catalogue damper, by the id that builds it in a case.
+      required: [id, base, arms, counterweights_kg, inertias_kg_m2]
+      properties:
+        id: {type: string, description: 'The id to quote: `"damper": "<id>"` in a case builds this damper.'}
+        base: {type: string, description: The catalogue model it is made from.}
+        arms: {type: array, items: {type: string}, minItems: 2, maxItems: 2, description: 'Arm names, in the base''s arm order.'}
+        counterweights_kg: {type: array, items: {type: number}, minItems: 2, maxItems: 2}
+        inertias_kg_m2: {type: array, items: {type: number}, minItems: 2, maxItems: 2}
+
+    Robustness:
+      type: object
+      description: The robust objective and the rounding, as the search used them (docs/physics.md §10).
+      required: [placement_tolerance_m, tension_band_n, guard_m_s, placement_step_m, mass_step_kg, placement_variants]
+      properties:
+        placement_tolerance_m: {type: number, description: Every damper anywhere within this of its printed distance.}
+        tension_band_n: {type: number, description: Each scenario's tension anywhere within this.}
+        guard_m_s: {type: number, description: The wind band's top raised by this.}
+        placement_step_m: {type: number}
+        mass_step_kg: {type: number}
+        placement_variants: {type: integer, description: Placement variants judged per end for the largest count.}
 
     PerEnd:
       type: array
@@ -1221,12 +1324,27 @@ components:
 
     Progress:
       type: object
-      description: How far a job has got.
-      required: [fraction, evaluations]
+      description: How far a job has got; a cancelled job keeps its last.
+      required: [fraction, evaluations, best_ratio, phase]
       properties:
-        fraction: {type: number, minimum: 0, maximum: 1}
-        evaluations: {type: integer}
-        best_ratio: {type: [number, 'null'], description: Best worst-case strain ratio so far.}
+        fraction: {type: number, minimum: 0, maximum: 1, description: 'Share of the planned work done; it never goes back.'}
+        evaluations: {type: integer, description: Objective evaluations so far.}
+        best_ratio: {type: [number, 'null'], description: 'The best verified design''s robust worst ratio so far, as the answer will show it; it only improves.'}
+        phase: {type: string, description: 'What the optimiser is doing, e.g. `search 2 per end`, `verification`.'}
+        eta_s: {type: number, description: Seconds left at the pace so far (once there is a pace to go by).}
+        best: {$ref: '#/components/schemas/BestSoFar'}
+
+    BestSoFar:
+      type: object
+      description: The best verified design so far, as an engineer reads it (kept by a cancelled job).
+      required: [per_end, dampers, worst_ratio]
+      properties:
+        per_end: {$ref: '#/components/schemas/PerEnd'}
+        dampers:
+          type: array
+          description: 'One line per damper: model, end, distance, orientation.'
+          items: {type: string}
+        worst_ratio: {type: number, description: Its robust worst ratio.}
 
     Job:
       type: object

@@ -7,5 +7,6 @@ mod service_support;
 
 mod service_api;
 mod service_auth;
+mod service_contract;
 mod service_jobs;
 mod service_openapi;

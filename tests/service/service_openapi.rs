@@ -1,7 +1,10 @@
 //! The contract: `/openapi.json` is exactly `api/openapi.yaml`, every route
 //! of the router is documented (and every documented operation is routed),
-//! every response has a description, and every POST route has an example
-//! request in `api/examples/` that the server accepts.
+//! every response has a description, every POST route has an example
+//! request in `api/examples/` that the server accepts, and every text of the
+//! document parses to what was written (a plain YAML scalar in a flow
+//! mapping ends at its first comma). Answers against the schemas:
+//! `service_contract`.
 
 use crate::service_support::*;
 use std::collections::BTreeSet;
@@ -127,4 +130,106 @@ fn every_post_route_has_an_example_the_server_takes() {
             );
         }
     }
+}
+
+/// Where YAML cut a text short, by what it left behind: an unquoted scalar
+/// in a flow mapping ends at its first comma, and the rest becomes a key
+/// with a null value (`{description: zero, to peak.}` is `{description:
+/// zero, "to peak.": null}`); a ` #` starts a comment. So no value of the
+/// document is null, and every description and summary ends with its full
+/// stop.
+fn cut_texts(v: &Value, at: &str, found: &mut Vec<String>) {
+    match v {
+        Value::Object(map) => {
+            for (k, child) in map {
+                let here = format!("{at}/{k}");
+                match child {
+                    Value::Null => found.push(format!("{here}: null (the tail of a cut text?)")),
+                    Value::String(text)
+                        if (k == "description" || k == "summary")
+                            && !text.trim_end().ends_with('.') =>
+                    {
+                        found.push(format!("{here}: {text:?} has no full stop"))
+                    }
+                    _ => cut_texts(child, &here, found),
+                }
+            }
+        }
+        Value::Array(items) => {
+            for (i, child) in items.iter().enumerate() {
+                cut_texts(child, &format!("{at}/{i}"), found);
+            }
+        }
+        _ => {}
+    }
+}
+
+#[test]
+fn no_text_of_the_document_was_cut() {
+    let mut found = Vec::new();
+    cut_texts(&yaml_document(), "", &mut found);
+    assert!(
+        found.is_empty(),
+        "texts YAML cut short (quote them):\n  {}",
+        found.join("\n  ")
+    );
+    // The detector itself, on the text that was cut before.
+    let cut: Value = serde_norway::from_str(
+        "x_m: {type: number, description: Bending amplitude at 89 mm, peak to peak.}",
+    )
+    .unwrap();
+    let mut found = Vec::new();
+    cut_texts(&cut, "", &mut found);
+    assert_eq!(found.len(), 2, "{found:?}");
+}
+
+/// The description of a property, or of the schema it refers to.
+fn description<'a>(doc: &'a Value, schema: &'a Value) -> Option<&'a str> {
+    schema["description"].as_str().or_else(|| {
+        let target = schema["$ref"].as_str()?.trim_start_matches('#');
+        doc.pointer(target)?["description"].as_str()
+    })
+}
+
+/// Every amplitude, strain and stress says its convention in words: a name
+/// with a `pp` part is described as "peak to peak", one with `zp` as "zero
+/// to peak" (the factor of 2 between them is the mistake that matters).
+#[test]
+fn every_amplitude_states_its_convention() {
+    fn walk(doc: &Value, v: &Value, at: &str, wrong: &mut Vec<String>, checked: &mut usize) {
+        match v {
+            Value::Object(map) => {
+                if let Some(Value::Object(properties)) = map.get("properties") {
+                    for (name, schema) in properties {
+                        let parts: Vec<&str> = name.split('_').collect();
+                        for (part, words) in [("pp", "peak to peak"), ("zp", "zero to peak")] {
+                            if parts.contains(&part) {
+                                *checked += 1;
+                                let text = description(doc, schema).unwrap_or("");
+                                if !text.contains(words) {
+                                    wrong.push(format!(
+                                        "{at}/properties/{name}: {text:?} does not say {words:?}"
+                                    ));
+                                }
+                            }
+                        }
+                    }
+                }
+                for (k, child) in map {
+                    walk(doc, child, &format!("{at}/{k}"), wrong, checked);
+                }
+            }
+            Value::Array(items) => {
+                for (i, c) in items.iter().enumerate() {
+                    walk(doc, c, &format!("{at}/{i}"), wrong, checked);
+                }
+            }
+            _ => {}
+        }
+    }
+    let doc = yaml_document();
+    let (mut wrong, mut checked) = (Vec::new(), 0);
+    walk(&doc, &doc, "", &mut wrong, &mut checked);
+    assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+    assert!(checked >= 10, "only {checked} amplitudes found");
 }
