@@ -18,6 +18,7 @@
 //! that the lists, with the few answers no test can provoke (each with its
 //! reason), are every answer the document declares.
 
+use crate::service_openapi::{yaml_document, METHODS};
 use crate::service_support::*;
 use jsonschema::{Draft, Registry, Validator};
 use std::cell::RefCell;
@@ -28,75 +29,30 @@ use std::time::Duration;
 /// `#/components/...` references resolve inside it.
 const DOC_URI: &str = "urn:stockbridge:openapi";
 
-const METHODS: [&str; 5] = ["get", "post", "put", "patch", "delete"];
+/// Declared for a coming change: the service does not check `Content-Type` yet.
+const NO_MEDIA_CHECK_YET: &str = "415 is declared ahead of the service checking Content-Type";
+/// A 500 is a defect or a numerical breakdown.
+const DEFECT: &str = "no request is known to make the computation fail";
+/// SQLite cannot be made to fail from outside the process.
+const STORE_DOWN: &str = "the job store cannot be made to fail from outside";
 
 /// Answers the document declares that no test can provoke, and why.
 const NOT_PROVOKED: &[(&str, u16, &str)] = &[
-    (
-        "modes",
-        415,
-        "declared for a coming change: the service does not check Content-Type yet",
-    ),
-    (
-        "response",
-        415,
-        "declared for a coming change: the service does not check Content-Type yet",
-    ),
-    (
-        "impedance",
-        415,
-        "declared for a coming change: the service does not check Content-Type yet",
-    ),
-    (
-        "submitOptimisation",
-        415,
-        "declared for a coming change: the service does not check Content-Type yet",
-    ),
-    (
-        "modes",
-        500,
-        "a defect or a numerical breakdown: no valid request is known to cause one",
-    ),
-    (
-        "response",
-        500,
-        "a defect or a numerical breakdown: no valid request is known to cause one",
-    ),
-    (
-        "impedance",
-        500,
-        "a defect or a numerical breakdown: no valid request is known to cause one",
-    ),
-    (
-        "getOptimisation",
-        500,
-        "a defect drawing a stored result: no stored result is known to cause one",
-    ),
-    (
-        "submitOptimisation",
-        503,
-        "the job store failing: SQLite cannot be made to fail from outside",
-    ),
-    (
-        "listOptimisations",
-        503,
-        "the job store failing: SQLite cannot be made to fail from outside",
-    ),
-    (
-        "getOptimisation",
-        503,
-        "the job store failing: SQLite cannot be made to fail from outside",
-    ),
-    (
-        "cancelOptimisation",
-        503,
-        "the job store failing: SQLite cannot be made to fail from outside",
-    ),
-    (
-        "ready",
-        503,
-        "shutting down: the listener closes at the same moment, so no new request sees it",
-    ),
+    ("modes", 415, NO_MEDIA_CHECK_YET),
+    ("response", 415, NO_MEDIA_CHECK_YET),
+    ("impedance", 415, NO_MEDIA_CHECK_YET),
+    ("submitOptimisation", 415, NO_MEDIA_CHECK_YET),
+    ("modes", 500, DEFECT),
+    ("response", 500, DEFECT),
+    ("impedance", 500, DEFECT),
+    ("getOptimisation", 500, DEFECT),
+    ("submitOptimisation", 503, STORE_DOWN),
+    ("listOptimisations", 503, STORE_DOWN),
+    ("getOptimisation", 503, STORE_DOWN),
+    ("cancelOptimisation", 503, STORE_DOWN),
+    // Not ready while shutting down: the listener stops taking requests at
+    // the same moment, so no new request sees it.
+    ("ready", 503, STORE_DOWN),
 ];
 
 /// `analysis_answers_match_the_contract`.
@@ -405,10 +361,6 @@ fn documented_answers(doc: &Value) -> BTreeSet<(String, u16)> {
     answers
 }
 
-fn yaml_document() -> Value {
-    serde_norway::from_str(&repo_file("api/openapi.yaml")).expect("api/openapi.yaml parses")
-}
-
 #[test]
 fn the_plans_cover_every_documented_answer() {
     let documented = documented_answers(&yaml_document());
@@ -645,12 +597,16 @@ fn limit_answers_match_the_contract() {
     ] {
         assert_eq!(c.post(&server, path, &padded).status, 413, "{path}");
     }
-    // Past the request time limit (a microsecond): each computation takes longer.
-    let response = repo_file("api/examples/response.json");
+    // Past the request time limit (a microsecond, the timer's tick is a
+    // millisecond): each of these computes for tens of milliseconds.
+    let mut case: Value = serde_json::from_str(&repo_file("api/examples/response.json")).unwrap();
+    case["modes"] = json!({"count": 100});
+    case["response"] = json!({"points": 2000});
+    let slow = case.to_string();
     let impedance = json!({"damper": "thesis-4r", "points": 2000}).to_string();
     for (path, body) in [
-        ("/v1/modes", &response),
-        ("/v1/response", &response),
+        ("/v1/modes", &slow),
+        ("/v1/response", &slow),
         ("/v1/dampers/impedance", &impedance),
     ] {
         let a = c.post(&server, path, body);

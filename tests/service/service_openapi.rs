@@ -9,7 +9,8 @@
 use crate::service_support::*;
 use std::collections::BTreeSet;
 
-const METHODS: [&str; 5] = ["get", "post", "put", "patch", "delete"];
+/// The HTTP methods an OpenAPI path item may document.
+pub(crate) const METHODS: [&str; 5] = ["get", "post", "put", "patch", "delete"];
 
 fn documented(doc: &Value) -> BTreeSet<(String, String)> {
     let mut ops = BTreeSet::new();
@@ -23,7 +24,8 @@ fn documented(doc: &Value) -> BTreeSet<(String, String)> {
     ops
 }
 
-fn yaml_document() -> Value {
+/// `api/openapi.yaml` as the server parses it.
+pub(crate) fn yaml_document() -> Value {
     serde_norway::from_str(&repo_file("api/openapi.yaml")).expect("api/openapi.yaml parses")
 }
 
