@@ -419,7 +419,7 @@ components:
         application/problem+json:
           schema: {$ref: '#/components/schemas/Problem'}
     UnsupportedMediaType:
-      description: The body is sent as a media type other than JSON (`Content-Type` must be `application/json` or absent).
+      description: The request's `Content-Type` names a media type other than JSON.
       content:
         application/problem+json:
           schema: {$ref: '#/components/schemas/Problem'}
