@@ -7,6 +7,7 @@ mod service_support;
 
 mod service_api;
 mod service_auth;
+mod service_contract;
 mod service_hostile;
 mod service_jobs;
 mod service_openapi;
