@@ -58,6 +58,7 @@ paths:
               schema: {$ref: '#/components/schemas/ModesAnswer'}
         '400': {$ref: '#/components/responses/Malformed'}
         '401': {$ref: '#/components/responses/Unauthorized'}
+        '408': {$ref: '#/components/responses/BodyTimeout'}
         '413': {$ref: '#/components/responses/TooLarge'}
         '415': {$ref: '#/components/responses/UnsupportedMediaType'}
         '422': {$ref: '#/components/responses/Invalid'}
@@ -115,6 +116,7 @@ paths:
                 description: 'The summary as at most about 30 lines of at most 100 characters (UTF-8): the case, the model, the band, the verdict, the worst clamp, the governing frequencies and how many assumptions the JSON holds.'
         '400': {$ref: '#/components/responses/Malformed'}
         '401': {$ref: '#/components/responses/Unauthorized'}
+        '408': {$ref: '#/components/responses/BodyTimeout'}
         '413': {$ref: '#/components/responses/TooLarge'}
         '415': {$ref: '#/components/responses/UnsupportedMediaType'}
         '422': {$ref: '#/components/responses/Invalid'}
@@ -151,6 +153,7 @@ paths:
                 description: An SVG document.
         '400': {$ref: '#/components/responses/Malformed'}
         '401': {$ref: '#/components/responses/Unauthorized'}
+        '408': {$ref: '#/components/responses/BodyTimeout'}
         '413': {$ref: '#/components/responses/TooLarge'}
         '415': {$ref: '#/components/responses/UnsupportedMediaType'}
         '422': {$ref: '#/components/responses/Invalid'}
@@ -196,6 +199,7 @@ paths:
               schema: {$ref: '#/components/schemas/Job'}
         '400': {$ref: '#/components/responses/Malformed'}
         '401': {$ref: '#/components/responses/Unauthorized'}
+        '408': {$ref: '#/components/responses/BodyTimeout'}
         '413': {$ref: '#/components/responses/TooLarge'}
         '415': {$ref: '#/components/responses/UnsupportedMediaType'}
         '422': {$ref: '#/components/responses/Invalid'}
@@ -410,6 +414,11 @@ components:
           schema: {$ref: '#/components/schemas/Problem'}
     NotFound:
       description: No such job.
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+    BodyTimeout:
+      description: "The body did not arrive within the server's body-read timeout (30 s unless configured); the connection is closed."
       content:
         application/problem+json:
           schema: {$ref: '#/components/schemas/Problem'}

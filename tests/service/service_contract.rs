@@ -29,8 +29,9 @@ use std::time::Duration;
 /// `#/components/...` references resolve inside it.
 const DOC_URI: &str = "urn:stockbridge:openapi";
 
-/// Declared for a coming change: the service does not check `Content-Type` yet.
-const NO_MEDIA_CHECK_YET: &str = "415 is declared ahead of the service checking Content-Type";
+/// A body that stops coming needs a client that holds its connection open
+/// mid-body; `service_hostile` provokes it over raw TCP.
+const STALLED_BODY: &str = "408 needs a client that stops mid-body (tests/service/service_hostile.rs)";
 /// A 500 is a defect or a numerical breakdown.
 const DEFECT: &str = "no request is known to make the computation fail";
 /// SQLite cannot be made to fail from outside the process.
@@ -38,10 +39,10 @@ const STORE_DOWN: &str = "the job store cannot be made to fail from outside";
 
 /// Answers the document declares that no test can provoke, and why.
 const NOT_PROVOKED: &[(&str, u16, &str)] = &[
-    ("modes", 415, NO_MEDIA_CHECK_YET),
-    ("response", 415, NO_MEDIA_CHECK_YET),
-    ("impedance", 415, NO_MEDIA_CHECK_YET),
-    ("submitOptimisation", 415, NO_MEDIA_CHECK_YET),
+    ("modes", 408, STALLED_BODY),
+    ("response", 408, STALLED_BODY),
+    ("impedance", 408, STALLED_BODY),
+    ("submitOptimisation", 408, STALLED_BODY),
     ("modes", 500, DEFECT),
     ("response", 500, DEFECT),
     ("impedance", 500, DEFECT),
@@ -80,6 +81,10 @@ const LIMITS_PLAN: &[(&str, u16)] = &[
     ("response", 413),
     ("impedance", 413),
     ("submitOptimisation", 413),
+    ("modes", 415),
+    ("response", 415),
+    ("impedance", 415),
+    ("submitOptimisation", 415),
     ("modes", 503),
     ("response", 503),
     ("impedance", 503),
@@ -596,6 +601,9 @@ fn limit_answers_match_the_contract() {
         "/v1/optimisations",
     ] {
         assert_eq!(c.post(&server, path, &padded).status, 413, "{path}");
+        let text = [("content-type", "text/plain")];
+        let a = c.call(&server, "POST", path, &text, Some("{}"));
+        assert_eq!(a.status, 415, "{path}");
     }
     // Past the request time limit (a microsecond, the timer's tick is a
     // millisecond): each of these computes for tens of milliseconds.
