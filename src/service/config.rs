@@ -43,9 +43,17 @@ pub struct ServeArgs {
     #[arg(long, default_value_t = crate::operations::MAX_DAMPERS_PER_END)]
     pub max_dampers_per_end: usize,
     /// On SIGTERM/ctrl-c, seconds to let running jobs finish; jobs still running
-    /// then stay `running` in the database and are queued again at the next start.
+    /// then go back to the queue (not counted as an attempt) and run at the next start.
     #[arg(long, default_value_t = 10.0)]
     pub shutdown_grace_s: f64,
+    /// A job whose runs the server died during (kill -9, a crash) this many
+    /// times is failed at the next start; graceful shutdowns do not count.
+    #[arg(long, default_value_t = 3)]
+    pub max_attempts: u32,
+    /// Days a succeeded, failed or cancelled job is kept after it finished,
+    /// then deleted (fractions allowed); queued and running jobs are kept.
+    #[arg(long, default_value_t = 30.0)]
+    pub retention_days: f64,
 }
 
 /// `stockbridge healthcheck` arguments.
@@ -80,6 +88,10 @@ pub struct Config {
     /// Bearer token every route but health and readiness requires.
     pub token: Option<String>,
     pub shutdown_grace: Duration,
+    /// Crashes during one job before it is failed (`--max-attempts`).
+    pub max_attempts: u32,
+    /// How long a finished job is kept (`--retention-days`).
+    pub retention: Duration,
 }
 
 fn seconds(name: &str, s: f64) -> Result<Duration, String> {
@@ -88,6 +100,19 @@ fn seconds(name: &str, s: f64) -> Result<Duration, String> {
     } else {
         Err(format!(
             "--{name} must be a positive number of seconds, got {s}"
+        ))
+    }
+}
+
+/// Most days `--retention-days` takes (a century).
+const MAX_RETENTION_DAYS: f64 = 36_525.0;
+
+fn days(name: &str, d: f64) -> Result<Duration, String> {
+    if d.is_finite() && d > 0.0 && d <= MAX_RETENTION_DAYS {
+        Ok(Duration::from_secs_f64(d * 86_400.0))
+    } else {
+        Err(format!(
+            "--{name} must be a positive number of days up to {MAX_RETENTION_DAYS}, got {d}"
         ))
     }
 }
@@ -106,6 +131,9 @@ impl ServeArgs {
         if self.max_body_bytes == 0 {
             return Err("--max-body-bytes must be at least 1".into());
         }
+        if self.max_attempts == 0 {
+            return Err("--max-attempts must be at least 1".into());
+        }
         let token = std::env::var(TOKEN_ENV).ok().filter(|t| !t.is_empty());
         Ok(Config {
             addr: self.addr,
@@ -121,6 +149,8 @@ impl ServeArgs {
             },
             token,
             shutdown_grace: seconds("shutdown-grace-s", self.shutdown_grace_s)?,
+            max_attempts: self.max_attempts,
+            retention: days("retention-days", self.retention_days)?,
         })
     }
 }

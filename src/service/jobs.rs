@@ -3,8 +3,11 @@
 //! A submission is prepared as the optimiser will run it, up to the search
 //! (a bad one is a 422 now, not a failed job later), then takes a queue
 //! slot (429 if none), then is committed, and only then answered 202 with
-//! `Location`. `Idempotency-Key` makes a retried submission safe: the same
-//! key with the same body (equal as JSON) answers with the job already
+//! `Location`. The request is stored as canonical JSON (parsed and written
+//! again compactly, keys sorted): what runs is the same, padding and
+//! spelling are not kept. `Idempotency-Key` makes a retried submission
+//! safe: the same key with the same body (equal as JSON, numbers compared
+//! by value, so `372` and `372.0` are the same) answers with the job already
 //! made; the same key with another body is a 422, as the IETF
 //! idempotency-key draft recommends.
 
@@ -100,13 +103,42 @@ fn idempotency_key(headers: &HeaderMap) -> Result<Option<String>, Problem> {
     Ok(Some(key.to_string()))
 }
 
+/// The request as stored: compact JSON with sorted keys, or `None` if it is
+/// not JSON (then preparing it has refused it already).
+fn canonical_request(body: &str) -> Option<String> {
+    serde_json::from_str::<serde_json::Value>(body)
+        .ok()
+        .map(|v| v.to_string())
+}
+
+/// Equal as JSON values, numbers by value: integers exactly, any other
+/// pair of numbers as `f64` (`372` = `372.0` = `3.72e2`).
+fn same_json(a: &serde_json::Value, b: &serde_json::Value) -> bool {
+    use serde_json::Value;
+    match (a, b) {
+        (Value::Number(x), Value::Number(y)) => match (x.as_i128(), y.as_i128()) {
+            (Some(i), Some(j)) => i == j,
+            _ => x.as_f64() == y.as_f64(),
+        },
+        (Value::Array(x), Value::Array(y)) => {
+            x.len() == y.len() && x.iter().zip(y).all(|(u, v)| same_json(u, v))
+        }
+        (Value::Object(x), Value::Object(y)) => {
+            x.len() == y.len()
+                && x.iter()
+                    .all(|(k, u)| y.get(k).is_some_and(|v| same_json(u, v)))
+        }
+        _ => a == b,
+    }
+}
+
 /// The job stored under a key answers a retry only if the body is the same.
 fn replay(existing: JobRecord, body: &str) -> Result<Response, Problem> {
     let same = match (
         serde_json::from_str::<serde_json::Value>(&existing.request),
         serde_json::from_str::<serde_json::Value>(body),
     ) {
-        (Ok(a), Ok(b)) => a == b,
+        (Ok(a), Ok(b)) => same_json(&a, &b),
         _ => existing.request == body,
     };
     if same {
@@ -142,6 +174,8 @@ pub async fn submit(
     // The optimisation's own preparation, up to the search: a job that would
     // fail it is refused now, never accepted and failed later.
     admit::<PreparedOptimisation>(&body, &state.limits)?;
+    let request = canonical_request(&body)
+        .ok_or_else(|| Problem::bad_request("the request body is not JSON"))?;
     let Some(slot) = state.jobs.reserve() else {
         return Err(Problem::too_many(
             format!(
@@ -153,7 +187,7 @@ pub async fn submit(
     };
     let job = NewJob {
         id: uuid::Uuid::new_v4().to_string(),
-        request: body.clone(),
+        request,
         idempotency_key: key,
         created_at_ms: super::store::now_ms(),
     };
@@ -231,13 +265,8 @@ pub async fn cancel(
     State(state): State<AppState>,
     Path(id): Path<String>,
 ) -> Result<Response, Problem> {
-    let target = id.clone();
-    let now = super::store::now_ms();
-    match store_call(&state.jobs.store, move |s| s.cancel(&target, now)).await? {
+    match state.jobs.cancel(&id).await? {
         Cancelled::Now { was, job } => {
-            if was == JobStatus::Running {
-                state.jobs.signal_cancel(&id);
-            }
             tracing::info!(job = %id, %was, "job cancelled");
             Ok(Json(view(*job, true)).into_response())
         }
@@ -306,4 +335,42 @@ pub async fn list(
         next_cursor: page.next_cursor,
     })
     .into_response())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    /// Issue 11 item 12b: numbers equal by value are the same request.
+    #[test]
+    fn json_compares_numbers_by_value() {
+        let a = json!({"span": {"length_m": 372, "t": [1, 2.5]}, "k": "x"});
+        let respelt: serde_json::Value =
+            serde_json::from_str(r#"{"k": "x", "span": {"t": [1.0, 2.50], "length_m": 3.72e2}}"#)
+                .unwrap();
+        assert_ne!(a, respelt, "serde_json alone tells them apart");
+        assert!(same_json(&a, &respelt));
+        for other in [
+            json!({"span": {"length_m": 372.5, "t": [1, 2.5]}, "k": "x"}),
+            json!({"span": {"length_m": 372, "t": [1, 2.5, 3]}, "k": "x"}),
+            json!({"span": {"length_m": 372, "t": [1, 2.5]}}),
+            json!({"span": {"length_m": "372", "t": [1, 2.5]}, "k": "x"}),
+        ] {
+            assert!(!same_json(&a, &other), "{other}");
+        }
+        // Integers too large for f64 to tell apart are compared exactly.
+        assert!(!same_json(&json!(9007199254740993u64), &json!(9007199254740992u64)));
+    }
+
+    /// Issue 11 item 8: padding and key order are not stored.
+    #[test]
+    fn requests_are_stored_canonical() {
+        let padded = "{ \"b\" :\n\n [1 ,  2.0] ,\t\"a\": {\"y\": null, \"x\": true} }";
+        assert_eq!(
+            canonical_request(padded).unwrap(),
+            r#"{"a":{"x":true,"y":null},"b":[1,2.0]}"#
+        );
+        assert_eq!(canonical_request("[1, 2"), None);
+    }
 }

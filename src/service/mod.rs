@@ -14,9 +14,12 @@
 //!   Prometheus text, request limits, the served contract.
 //! - [`healthcheck`](mod@healthcheck): the client behind `stockbridge healthcheck`.
 //!
-//! Start-up order matters for "a killed process loses nothing": jobs left
-//! `running` by a dead process are queued again before the listener opens,
-//! so they run before any new submission.
+//! Start-up order matters for "a killed process loses nothing": the store
+//! is opened first (refused if another server holds it or the file is
+//! corrupt), jobs left `running` by a dead process are queued again before
+//! the listener opens, so they run before any new submission. Shutdown
+//! loses nothing either: jobs still running after the grace period are put
+//! back in the queue, not counted as an attempt.
 
 pub mod auth;
 pub mod compute;
@@ -40,7 +43,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
 use store::JobStore;
-use worker::{store_call, Jobs, MAX_ATTEMPTS};
+use worker::{store_call, Jobs};
 
 /// `stockbridge serve`: configure, log to stderr, run until SIGTERM/ctrl-c.
 pub fn serve_blocking(args: ServeArgs) -> Result<(), String> {
@@ -52,8 +55,8 @@ pub fn serve_blocking(args: ServeArgs) -> Result<(), String> {
         .build()
         .map_err(|e| format!("starting the async runtime: {e}"))?;
     let result = runtime.block_on(serve(config));
-    // Jobs still running after the grace period are abandoned, not awaited:
-    // their rows stay `running` and the next start queues them again.
+    // Jobs still running after the grace period were put back in the queue;
+    // their threads are abandoned, not awaited.
     runtime.shutdown_timeout(Duration::from_millis(100));
     result
 }
@@ -74,19 +77,20 @@ fn init_tracing() {
 pub async fn serve(config: Config) -> Result<(), String> {
     openapi::openapi_json()?;
     let (store, queued) = open_store(&config).await?;
-    let (jobs, queue) = Jobs::new(
-        store,
+    let jobs = Jobs::new(
+        store.clone(),
         config.queue,
         config.workers,
         config.limits.job_timeout,
         worker::optimiser(),
     );
-    let (stop_tx, stop_rx) = tokio::sync::watch::channel(false);
-    let dispatcher = tokio::spawn(jobs.clone().dispatch(queue, stop_rx));
+    let dispatcher = tokio::spawn(jobs.clone().dispatch());
     jobs.enqueue_recovered(queued);
+    let purge = tokio::spawn(purge_old_jobs(store, config.retention));
     let state = app_state(&config, jobs.clone())?;
     listen(&config, state).await?;
-    let _ = stop_tx.send(true);
+    jobs.stop();
+    purge.abort();
     let _ = dispatcher.await;
     drain_jobs(&jobs, config.shutdown_grace).await;
     Ok(())
@@ -103,7 +107,8 @@ async fn open_store(config: &Config) -> Result<(Arc<dyn JobStore>, Vec<String>),
             .map_err(|e| e.to_string())?,
     );
     let now = store::now_ms();
-    let (requeued, failed) = store_call(&store, move |s| s.recover(MAX_ATTEMPTS, now))
+    let max_attempts = config.max_attempts;
+    let (requeued, failed) = store_call(&store, move |s| s.recover(max_attempts, now))
         .await
         .map_err(|e| e.to_string())?;
     let queued = store_call(&store, |s| s.queued_ids())
@@ -117,6 +122,28 @@ async fn open_store(config: &Config) -> Result<(Arc<dyn JobStore>, Vec<String>),
         );
     }
     Ok((store, queued))
+}
+
+/// Delete finished jobs past `retention`, at start and then every eighth of
+/// it (between 100 ms and an hour), for the life of the server.
+async fn purge_old_jobs(store: Arc<dyn JobStore>, retention: Duration) {
+    let every = (retention / 8).clamp(Duration::from_millis(100), Duration::from_secs(3600));
+    let retention_ms = i64::try_from(retention.as_millis()).unwrap_or(i64::MAX);
+    let mut tick = tokio::time::interval(every);
+    tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+    loop {
+        tick.tick().await;
+        let before = store::now_ms().saturating_sub(retention_ms);
+        match store_call(&store, move |s| s.purge_finished(before)).await {
+            Ok(0) => {}
+            Ok(purged) => tracing::info!(
+                purged,
+                retention_days = retention.as_secs_f64() / 86_400.0,
+                "deleted finished jobs past their retention"
+            ),
+            Err(e) => tracing::warn!(error = %e, "purging finished jobs; trying again later"),
+        }
+    }
 }
 
 /// What every handler can reach: the compute pool, the jobs, the limits.
@@ -166,7 +193,8 @@ async fn listen(config: &Config, state: routes::AppState) -> Result<(), String> 
         .map_err(|e| format!("serving: {e}"))
 }
 
-/// Give running jobs the grace period; those still running stay `running`.
+/// Give running jobs the grace period; those still running then go back
+/// to the queue, their start not counted as an attempt.
 async fn drain_jobs(jobs: &Jobs, grace: Duration) {
     if jobs.busy_workers() == 0 {
         return;
@@ -176,11 +204,19 @@ async fn drain_jobs(jobs: &Jobs, grace: Duration) {
         grace_s = grace.as_secs_f64(),
         "waiting for running jobs"
     );
-    if !jobs.drain(grace).await {
-        tracing::warn!(
-            running = jobs.busy_workers(),
-            "jobs still running are left `running`; the next start queues them again"
-        );
+    if jobs.drain(grace).await {
+        return;
+    }
+    match jobs.requeue_running().await {
+        Ok(requeued) => tracing::warn!(
+            requeued,
+            "jobs still running are queued again (not counted as an attempt); the next start runs them"
+        ),
+        Err(e) => tracing::error!(
+            error = %e,
+            "putting running jobs back in the queue; they stay `running` and the next start \
+             queues them again, counting the attempt"
+        ),
     }
 }
 

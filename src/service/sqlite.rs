@@ -1,24 +1,44 @@
-//! The embedded job store: one SQLite file in WAL mode.
+//! The embedded job store: one SQLite file in WAL mode, one server.
 //!
 //! WAL with `synchronous=NORMAL` makes every commit survive a killed
 //! process (only a power cut can lose the last commits), and readers never
 //! block the writer. One connection behind a mutex is plenty: each call is
 //! a short transaction, far cheaper than the computations it bookkeeps.
 //! `busy_timeout` covers a second process (an operator's `sqlite3` shell)
-//! holding the lock for a moment. The schema carries `user_version` so a
-//! later release can migrate it.
+//! holding the lock for a moment; longer, the worker retries its writes.
+//!
+//! One server per file: two would each re-queue the other's live jobs as
+//! left over by a dead process. The store holds an exclusive lock on
+//! `<db>.lock` for its life (an OS file lock, released by the kernel when
+//! the process dies, so a crash leaves no stale lock), and a second server
+//! refuses to start. The lock file itself stays; it is empty.
+//!
+//! At open, `PRAGMA quick_check` refuses a corrupt file (a server that
+//! started on one would fail jobs one by one); it reads the whole file, a
+//! second or so for hundreds of MB. Readiness reads the jobs table through a
+//! fresh connection, which has no page cache to hide a damaged file.
+//!
+//! Space: requests are stored as canonical JSON and finished jobs are purged
+//! after `--retention-days`; a new file uses `auto_vacuum=INCREMENTAL` and
+//! each purge gives the freed pages back to the file system. A file made by
+//! an older release keeps its mode (switching needs a full `VACUUM`): its
+//! freed pages are reused by new jobs, so it stops growing, but does not shrink.
+//!
+//! The schema carries `user_version`; version 2 added `drained` (starts a
+//! graceful shutdown put back) and the index on `finished_at_ms`.
 
 use super::store::{
     Cancelled, Inserted, JobError, JobRecord, JobStatus, JobStore, ListQuery, NewJob, Outcome,
     Page, StoreError,
 };
 use crate::optimise::control::Progress;
-use rusqlite::{params, Connection, OptionalExtension, Row};
-use std::path::Path;
+use rusqlite::{params, Connection, ErrorCode, OpenFlags, OptionalExtension, Row};
+use std::fs::File;
+use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::Duration;
 
-const SCHEMA_VERSION: i64 = 1;
+const SCHEMA_VERSION: i64 = 2;
 
 const SCHEMA: &str = "
 CREATE TABLE IF NOT EXISTS jobs (
@@ -34,57 +54,157 @@ CREATE TABLE IF NOT EXISTS jobs (
     attempts        INTEGER NOT NULL DEFAULT 0,
     progress        TEXT,
     result          TEXT,
-    error           TEXT
+    error           TEXT,
+    drained         INTEGER NOT NULL DEFAULT 0
 );
 CREATE INDEX IF NOT EXISTS jobs_status_created ON jobs (status, created_at_ms);
+CREATE INDEX IF NOT EXISTS jobs_finished ON jobs (finished_at_ms) WHERE finished_at_ms IS NOT NULL;
 ";
 
+/// From schema version 1 (before the `CREATE`s of [`SCHEMA`], which add the index).
+const MIGRATE_FROM_1: &str = "ALTER TABLE jobs ADD COLUMN drained INTEGER NOT NULL DEFAULT 0;";
+
 const COLUMNS: &str = "seq, id, status, request, idempotency_key, created_at_ms, started_at_ms, \
-                       finished_at_ms, attempts, progress, result, error";
+                       finished_at_ms, attempts, progress, result, error, drained";
+
+/// Where a store waits for another process's lock before a call fails.
+const BUSY_TIMEOUT: Duration = Duration::from_secs(5);
+/// Rows deleted per transaction by a purge, so other calls get the lock between.
+const PURGE_BATCH: usize = 500;
 
 pub(crate) struct SqliteStore {
     conn: Mutex<Connection>,
+    /// The file, for readiness's own connection; `None` in memory.
+    path: Option<PathBuf>,
+    /// The server's exclusive lock on `<db>.lock`, held while the store lives.
+    _lock: Option<File>,
 }
 
 fn backend(e: impl std::fmt::Display) -> StoreError {
     StoreError::Backend(e.to_string())
 }
 
+/// The lock file next to the database: `<db>.lock`.
+pub(crate) fn lock_path(db: &Path) -> PathBuf {
+    let mut name = db.as_os_str().to_owned();
+    name.push(".lock");
+    PathBuf::from(name)
+}
+
+/// Take the one-server lock of `db`, or say who holds it.
+fn lock_database(db: &Path) -> Result<File, StoreError> {
+    let path = lock_path(db);
+    let file = File::options()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&path)
+        .map_err(|e| {
+            StoreError::Unusable(format!(
+                "cannot create the lock file {} of the job database {}: {e}",
+                path.display(),
+                db.display()
+            ))
+        })?;
+    match file.try_lock() {
+        Ok(()) => Ok(file),
+        Err(std::fs::TryLockError::WouldBlock) => Err(StoreError::Unusable(format!(
+            "the job database {} is in use by another stockbridge server (it holds {}); \
+             the SQLite job store serves one server: stop the other one or give this one \
+             its own --db (a store shared by several servers, such as PostgreSQL, is not \
+             implemented yet)",
+            db.display(),
+            path.display()
+        ))),
+        Err(std::fs::TryLockError::Error(e)) => Err(StoreError::Unusable(format!(
+            "cannot lock {} for the job database {}: {e}",
+            path.display(),
+            db.display()
+        ))),
+    }
+}
+
+/// An SQLite error that means the file is damaged or not a database.
+fn is_corruption(e: &rusqlite::Error) -> bool {
+    matches!(
+        e.sqlite_error_code(),
+        Some(ErrorCode::DatabaseCorrupt | ErrorCode::NotADatabase)
+    )
+}
+
+fn corrupt(db: &str, detail: impl std::fmt::Display) -> StoreError {
+    StoreError::Unusable(format!(
+        "the job database {db} is corrupt ({detail}); move it aside (or restore a backup) \
+         and start again: the server then creates an empty one"
+    ))
+}
+
 impl SqliteStore {
-    /// Open (creating if needed) the database at `path`.
+    /// Open (creating if needed) the database at `path`, as the only server on it.
     pub fn open(path: &Path) -> Result<Self, StoreError> {
-        let conn =
-            Connection::open(path).map_err(|e| backend(format!("{}: {e}", path.display())))?;
-        Self::init(conn)
+        Self::open_with(path, BUSY_TIMEOUT)
+    }
+
+    /// [`Self::open`] with another busy timeout (tests hold locks briefly).
+    pub(crate) fn open_with(path: &Path, busy_timeout: Duration) -> Result<Self, StoreError> {
+        let lock = lock_database(path)?;
+        let name = path.display().to_string();
+        let conn = Connection::open(path).map_err(|e| backend(format!("{name}: {e}")))?;
+        let mut store = Self::init(conn, busy_timeout, &name)?;
+        store.path = Some(path.to_path_buf());
+        store._lock = Some(lock);
+        Ok(store)
     }
 
     /// A private in-memory database (tests).
     #[cfg(test)]
     pub(crate) fn in_memory() -> Result<Self, StoreError> {
-        Self::init(Connection::open_in_memory().map_err(backend)?)
+        Self::init(
+            Connection::open_in_memory().map_err(backend)?,
+            BUSY_TIMEOUT,
+            ":memory:",
+        )
     }
 
-    fn init(conn: Connection) -> Result<Self, StoreError> {
-        conn.busy_timeout(Duration::from_secs(5)).map_err(backend)?;
+    fn init(conn: Connection, busy_timeout: Duration, name: &str) -> Result<Self, StoreError> {
+        let fail = |e: rusqlite::Error| {
+            if is_corruption(&e) {
+                corrupt(name, e)
+            } else {
+                backend(format!("opening the job database {name}: {e}"))
+            }
+        };
+        conn.busy_timeout(busy_timeout).map_err(fail)?;
+        // Takes effect only on a new file (before its first table).
+        conn.execute_batch("PRAGMA auto_vacuum = INCREMENTAL;")
+            .map_err(fail)?;
+        check_integrity(&conn, name)?;
         // `journal_mode` answers with the mode in force (memory databases stay "memory").
         let _mode: String = conn
             .query_row("PRAGMA journal_mode=WAL", [], |r| r.get(0))
-            .map_err(backend)?;
+            .map_err(fail)?;
         conn.execute_batch("PRAGMA synchronous=NORMAL; PRAGMA foreign_keys=ON;")
-            .map_err(backend)?;
+            .map_err(fail)?;
         let version: i64 = conn
             .query_row("PRAGMA user_version", [], |r| r.get(0))
-            .map_err(backend)?;
+            .map_err(fail)?;
         if version > SCHEMA_VERSION {
-            return Err(backend(format!(
-                "the database has schema version {version}, this build knows {SCHEMA_VERSION}: use a newer stockbridge"
+            return Err(StoreError::Unusable(format!(
+                "the job database {name} has schema version {version}, this build knows \
+                 {SCHEMA_VERSION}: use a newer stockbridge"
             )));
         }
-        conn.execute_batch(SCHEMA).map_err(backend)?;
-        conn.execute_batch(&format!("PRAGMA user_version = {SCHEMA_VERSION}"))
-            .map_err(backend)?;
+        if version < SCHEMA_VERSION {
+            let migrate = if version == 1 { MIGRATE_FROM_1 } else { "" };
+            conn.execute_batch(&format!(
+                "BEGIN IMMEDIATE; {migrate} {SCHEMA} PRAGMA user_version = {SCHEMA_VERSION}; COMMIT;"
+            ))
+            .map_err(fail)?;
+        }
         Ok(SqliteStore {
             conn: Mutex::new(conn),
+            path: None,
+            _lock: None,
         })
     }
 
@@ -97,6 +217,31 @@ impl SqliteStore {
         let mut conn = self.conn.lock().unwrap_or_else(|p| p.into_inner());
         f(&mut conn).map_err(backend)
     }
+}
+
+/// `PRAGMA quick_check`: every page and index is well formed, or the file is refused.
+fn check_integrity(conn: &Connection, name: &str) -> Result<(), StoreError> {
+    let found = conn
+        .prepare("PRAGMA quick_check(5)")
+        .and_then(|mut stmt| {
+            stmt.query_map([], |r| r.get::<_, String>(0))?
+                .collect::<rusqlite::Result<Vec<String>>>()
+        });
+    match found {
+        Ok(lines) if lines == ["ok"] => Ok(()),
+        Ok(lines) => Err(corrupt(name, lines.join("; "))),
+        Err(e) if is_corruption(&e) => Err(corrupt(name, e)),
+        Err(e) => Err(backend(format!("checking the job database {name}: {e}"))),
+    }
+}
+
+/// The latest row of the jobs table, read as a new process would.
+fn read_jobs_table(conn: &Connection) -> rusqlite::Result<()> {
+    conn.query_row("SELECT seq FROM jobs ORDER BY seq DESC LIMIT 1", [], |_| {
+        Ok(())
+    })
+    .optional()
+    .map(|_| ())
 }
 
 fn json_column<T: serde::de::DeserializeOwned>(text: Option<String>) -> Option<T> {
@@ -118,6 +263,7 @@ fn record(row: &Row<'_>) -> rusqlite::Result<JobRecord> {
         progress: json_column::<Progress>(row.get(9)?),
         result: json_column(row.get(10)?),
         error: json_column(row.get(11)?),
+        drained: row.get(12)?,
     })
 }
 
@@ -283,14 +429,15 @@ impl JobStore for SqliteStore {
 
     fn recover(&self, max_attempts: u32, now_ms: i64) -> Result<(usize, usize), StoreError> {
         let error = serde_json::to_string(&JobError::message(format!(
-            "the job was interrupted {max_attempts} times (the server stopped while it ran); not retried again"
+            "the server died while this job ran, {max_attempts} times (a graceful shutdown \
+             does not count); it is not retried again (serve --max-attempts {max_attempts})"
         )))
         .map_err(backend)?;
         self.with(|conn| {
             let tx = conn.transaction()?;
             let failed = tx.execute(
                 "UPDATE jobs SET status = 'failed', error = ?2, finished_at_ms = ?3 \
-                 WHERE status = 'running' AND attempts >= ?1",
+                 WHERE status = 'running' AND attempts - drained >= ?1",
                 params![max_attempts, error, now_ms],
             )?;
             let requeued = tx.execute(
@@ -300,6 +447,52 @@ impl JobStore for SqliteStore {
             tx.commit()?;
             Ok((requeued, failed))
         })
+    }
+
+    fn requeue_drained(&self, ids: &[String]) -> Result<usize, StoreError> {
+        self.with(|conn| {
+            let tx = conn.transaction()?;
+            let mut requeued = 0;
+            for id in ids {
+                requeued += tx.execute(
+                    "UPDATE jobs SET status = 'queued', started_at_ms = NULL, drained = drained + 1 \
+                     WHERE id = ?1 AND status = 'running'",
+                    [id],
+                )?;
+            }
+            tx.commit()?;
+            Ok(requeued)
+        })
+    }
+
+    fn purge_finished(&self, finished_before_ms: i64) -> Result<usize, StoreError> {
+        let mut purged = 0;
+        loop {
+            let deleted = self.with(|conn| {
+                conn.execute(
+                    "DELETE FROM jobs WHERE seq IN (SELECT seq FROM jobs \
+                     WHERE finished_at_ms < ?1 AND status IN ('succeeded', 'failed', 'cancelled') \
+                     LIMIT ?2)",
+                    params![finished_before_ms, PURGE_BATCH as i64],
+                )
+            })?;
+            purged += deleted;
+            if deleted < PURGE_BATCH {
+                break;
+            }
+        }
+        if purged > 0 {
+            // Gives the free pages back to the file system (a no-op on a file
+            // made without auto_vacuum; see the module docs).
+            // Each step frees one page: step to the end.
+            self.with(|conn| {
+                let mut stmt = conn.prepare("PRAGMA incremental_vacuum")?;
+                let mut rows = stmt.query([])?;
+                while rows.next()?.is_some() {}
+                Ok(())
+            })?;
+        }
+        Ok(purged)
     }
 
     fn queued_ids(&self) -> Result<Vec<String>, StoreError> {
@@ -330,7 +523,45 @@ impl JobStore for SqliteStore {
     }
 
     fn ping(&self) -> Result<(), StoreError> {
-        self.with(|conn| conn.query_row("SELECT 1", [], |_| Ok(())))
+        let Some(path) = &self.path else {
+            return self.with(|conn| read_jobs_table(conn));
+        };
+        // Not `CREATE`: a database deleted under the server is not ready either.
+        let conn = Connection::open_with_flags(
+            path,
+            OpenFlags::SQLITE_OPEN_READ_WRITE | OpenFlags::SQLITE_OPEN_NO_MUTEX,
+        )
+        .map_err(|e| backend(format!("{}: {e}", path.display())))?;
+        conn.busy_timeout(Duration::from_secs(1)).map_err(backend)?;
+        read_jobs_table(&conn).map_err(|e| backend(format!("{}: {e}", path.display())))
+    }
+}
+
+/// A database file in the temp directory, removed (with its WAL, shm and
+/// lock files) on drop.
+#[cfg(test)]
+pub(crate) struct TempDb(pub PathBuf);
+
+#[cfg(test)]
+impl TempDb {
+    pub(crate) fn new(tag: &str) -> TempDb {
+        static NEXT: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+        let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+        TempDb(std::env::temp_dir().join(format!(
+            "stockbridge-{tag}-{}-{n}.sqlite",
+            std::process::id()
+        )))
+    }
+}
+
+#[cfg(test)]
+impl Drop for TempDb {
+    fn drop(&mut self) {
+        for suffix in ["", "-wal", "-shm", ".lock"] {
+            let mut name = self.0.as_os_str().to_owned();
+            name.push(suffix);
+            let _ = std::fs::remove_file(PathBuf::from(name));
+        }
     }
 }
 
@@ -452,5 +683,195 @@ mod tests {
         assert!(matches!(s.list(&q), Err(StoreError::BadCursor(_))));
         let counts = s.count_by_status().unwrap();
         assert!(counts.contains(&(JobStatus::Queued, 4)));
+    }
+
+    /// Issue 11 item 6: a start a graceful shutdown put back does not count
+    /// toward the limit; a start a dying process ended does.
+    #[test]
+    fn drained_starts_do_not_count_toward_the_attempt_limit() {
+        let s = SqliteStore::in_memory().unwrap();
+        s.insert(job("a", None, 1)).unwrap();
+        for t in 0..4 {
+            s.claim("a", 10 + t).unwrap().unwrap();
+            assert_eq!(s.requeue_drained(&["a".into(), "zz".into()]).unwrap(), 1);
+        }
+        let a = s.get("a").unwrap().unwrap();
+        assert_eq!(
+            (a.status, a.attempts, a.drained, a.started_at_ms),
+            (JobStatus::Queued, 4, 4, None)
+        );
+        // Two crashes on top: under a limit of 3 it is queued again...
+        s.claim("a", 20).unwrap().unwrap();
+        assert_eq!(s.recover(3, 21).unwrap(), (1, 0));
+        s.claim("a", 22).unwrap().unwrap();
+        assert_eq!(s.recover(3, 23).unwrap(), (1, 0));
+        // ...and the third fails it.
+        s.claim("a", 24).unwrap().unwrap();
+        assert_eq!(s.recover(3, 25).unwrap(), (0, 1));
+        let a = s.get("a").unwrap().unwrap();
+        assert_eq!(a.status, JobStatus::Failed);
+        let message = a.error.unwrap().message;
+        assert!(message.contains("--max-attempts 3"), "{message}");
+        // A job that is not running is not put back.
+        assert_eq!(s.requeue_drained(&["a".into()]).unwrap(), 0);
+    }
+
+    /// Issue 11 item 8: the purge deletes finished jobs older than the
+    /// cut-off, by `finished_at`, and never a queued or running one.
+    #[test]
+    fn purge_removes_old_finished_jobs_only() {
+        let s = SqliteStore::in_memory().unwrap();
+        for id in ["old-ok", "old-failed", "old-cancelled", "new-ok", "queued", "running"] {
+            s.insert(job(id, None, 0)).unwrap();
+        }
+        let ok = Outcome::Succeeded(serde_json::json!(1));
+        let failed = Outcome::Failed(JobError::message("no"));
+        s.claim("old-ok", 1).unwrap();
+        s.finish("old-ok", &ok, None, 100).unwrap();
+        s.claim("old-failed", 1).unwrap();
+        s.finish("old-failed", &failed, None, 200).unwrap();
+        s.cancel("old-cancelled", 300).unwrap();
+        // Created long ago, finished after the cut-off.
+        s.claim("new-ok", 1).unwrap();
+        s.finish("new-ok", &ok, None, 1000).unwrap();
+        s.claim("running", 1).unwrap();
+        assert_eq!(s.purge_finished(500).unwrap(), 3);
+        for gone in ["old-ok", "old-failed", "old-cancelled"] {
+            assert!(s.get(gone).unwrap().is_none(), "{gone}");
+        }
+        for kept in ["new-ok", "queued", "running"] {
+            assert!(s.get(kept).unwrap().is_some(), "{kept}");
+        }
+        // Far in the future only the finished one goes.
+        assert_eq!(s.purge_finished(i64::MAX).unwrap(), 1);
+        assert_eq!(s.queued_ids().unwrap(), vec!["queued"]);
+        assert_eq!(
+            s.get("running").unwrap().unwrap().status,
+            JobStatus::Running
+        );
+    }
+
+    /// More rows than one purge batch, on a file: all go, and the freed
+    /// pages go back to the file system.
+    #[test]
+    fn purge_works_in_batches_and_gives_the_space_back() {
+        let db = TempDb::new("purge");
+        let s = SqliteStore::open(&db.0).unwrap();
+        let padding = "x".repeat(2000);
+        for i in 0..(PURGE_BATCH + 20) {
+            s.insert(NewJob {
+                id: format!("j{i}"),
+                request: format!("{{\"pad\": \"{padding}\"}}"),
+                idempotency_key: None,
+                created_at_ms: 0,
+            })
+            .unwrap();
+            s.cancel(&format!("j{i}"), 1).unwrap();
+        }
+        s.insert(job("q", None, 0)).unwrap();
+        let pages = |s: &SqliteStore| {
+            s.with(|c| c.query_row("PRAGMA page_count", [], |r| r.get::<_, i64>(0)))
+                .unwrap()
+        };
+        let before = pages(&s);
+        assert_eq!(s.purge_finished(2).unwrap(), PURGE_BATCH + 20);
+        let after = pages(&s);
+        assert!(after * 10 < before, "{before} pages, then {after}");
+        let free = s
+            .with(|c| c.query_row("PRAGMA freelist_count", [], |r| r.get::<_, i64>(0)))
+            .unwrap();
+        assert_eq!(free, 0);
+        assert_eq!(s.queued_ids().unwrap(), vec!["q"]);
+    }
+
+    /// Issue 11 item 7: a second store (a second server) on the same file
+    /// is refused, naming the file; once the first is gone the file opens.
+    #[test]
+    fn one_server_per_database_file() {
+        let db = TempDb::new("lock");
+        let first = SqliteStore::open(&db.0).unwrap();
+        let err = SqliteStore::open(&db.0).err().expect("a second open is refused");
+        let message = err.to_string();
+        assert!(matches!(err, StoreError::Unusable(_)), "{message}");
+        assert!(message.contains(&db.0.display().to_string()), "{message}");
+        assert!(message.contains("another stockbridge server"), "{message}");
+        assert!(message.contains("PostgreSQL"), "{message}");
+        drop(first);
+        SqliteStore::open(&db.0).expect("the lock goes with the store");
+    }
+
+    /// Overwrite the page of `table` (a table or index) in the main file.
+    fn damage(db: &Path, table: &str) {
+        let (page, size): (i64, i64) = {
+            let c = Connection::open(db).unwrap();
+            let page = c
+                .query_row(
+                    "SELECT rootpage FROM sqlite_schema WHERE name = ?1",
+                    [table],
+                    |r| r.get(0),
+                )
+                .unwrap();
+            let size = c.query_row("PRAGMA page_size", [], |r| r.get(0)).unwrap();
+            // Everything in the main file, nothing left in the WAL.
+            c.query_row("PRAGMA wal_checkpoint(TRUNCATE)", [], |_| Ok(()))
+                .unwrap();
+            (page, size)
+        };
+        use std::io::{Seek, SeekFrom, Write};
+        let mut f = File::options().write(true).open(db).unwrap();
+        f.seek(SeekFrom::Start(((page - 1) * size) as u64)).unwrap();
+        f.write_all(&vec![0xA5; size as usize]).unwrap();
+    }
+
+    /// Issue 11 item 9: readiness reads the jobs table from the file, so a
+    /// damaged table fails it while the server runs; and a damaged file is
+    /// refused at open with a message naming it.
+    #[test]
+    fn a_damaged_file_fails_readiness_and_is_refused_at_open() {
+        let db = TempDb::new("corrupt");
+        let s = SqliteStore::open(&db.0).unwrap();
+        for i in 0..50 {
+            s.insert(job(&format!("j{i}"), None, i)).unwrap();
+        }
+        s.ping().unwrap();
+        damage(&db.0, "jobs");
+        let err = s.ping().expect_err("a damaged jobs table is not ready");
+        assert!(err.to_string().contains("malformed"), "{err}");
+        drop(s);
+        let err = SqliteStore::open(&db.0).err().expect("refused");
+        let message = err.to_string();
+        assert!(matches!(err, StoreError::Unusable(_)), "{message}");
+        assert!(message.contains(&db.0.display().to_string()), "{message}");
+        assert!(message.contains("is corrupt"), "{message}");
+        // Not a database at all: the same refusal.
+        std::fs::write(&db.0, vec![b'x'; 8192]).unwrap();
+        let message = SqliteStore::open(&db.0).err().expect("refused").to_string();
+        assert!(message.contains("is corrupt"), "{message}");
+    }
+
+    /// A file of schema version 1 gains the `drained` column, keeping its jobs.
+    #[test]
+    fn a_version_1_file_is_migrated() {
+        let db = TempDb::new("migrate");
+        {
+            let c = Connection::open(&db.0).unwrap();
+            c.execute_batch(
+                "CREATE TABLE jobs (seq INTEGER PRIMARY KEY AUTOINCREMENT, id TEXT NOT NULL UNIQUE, \
+                 status TEXT NOT NULL, request TEXT NOT NULL, idempotency_key TEXT UNIQUE, \
+                 created_at_ms INTEGER NOT NULL, started_at_ms INTEGER, finished_at_ms INTEGER, \
+                 attempts INTEGER NOT NULL DEFAULT 0, progress TEXT, result TEXT, error TEXT); \
+                 INSERT INTO jobs (id, status, request, created_at_ms, attempts) \
+                 VALUES ('old', 'running', '{}', 1, 2); PRAGMA user_version = 1;",
+            )
+            .unwrap();
+        }
+        let s = SqliteStore::open(&db.0).unwrap();
+        let old = s.get("old").unwrap().unwrap();
+        assert_eq!((old.attempts, old.drained), (2, 0));
+        assert_eq!(s.recover(3, 5).unwrap(), (1, 0));
+        let version: i64 = s
+            .with(|c| c.query_row("PRAGMA user_version", [], |r| r.get(0)))
+            .unwrap();
+        assert_eq!(version, SCHEMA_VERSION);
     }
 }

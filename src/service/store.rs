@@ -5,8 +5,15 @@
 //! state change is a conditional update, so a cancel racing a finishing
 //! worker has one winner. The trait is synchronous and object safe; the
 //! service calls it from blocking threads. [`super::sqlite::SqliteStore`] is
-//! the embedded default; a PostgreSQL store (`FOR UPDATE SKIP LOCKED`,
-//! leases) would implement the same trait to share jobs between replicas.
+//! the embedded default and serves one server (it locks its file); a
+//! PostgreSQL store (`FOR UPDATE SKIP LOCKED`, leases) would implement the
+//! same trait to share jobs between replicas.
+//!
+//! Attempts: `attempts` counts every start; `drained` counts the starts a
+//! graceful shutdown put back. Only the difference, starts that a dying
+//! process ended, counts toward `--max-attempts`: a job that crashes the
+//! server every time must not loop for ever, a job that merely outlives
+//! restarts must not fail.
 
 use crate::input::FieldError;
 use crate::optimise::control::Progress;
@@ -67,7 +74,7 @@ impl fmt::Display for JobStatus {
 pub struct JobRecord {
     pub id: String,
     pub status: JobStatus,
-    /// The request body as received (JSON text), run again after a restart.
+    /// The request as canonical JSON (compact, keys sorted), run again after a restart.
     pub request: String,
     pub idempotency_key: Option<String>,
     pub created_at_ms: i64,
@@ -75,6 +82,8 @@ pub struct JobRecord {
     pub finished_at_ms: Option<i64>,
     /// How many times a worker has started it (more than one after a restart).
     pub attempts: u32,
+    /// How many of those starts a graceful shutdown put back in the queue.
+    pub drained: u32,
     pub progress: Option<Progress>,
     pub result: Option<serde_json::Value>,
     /// Why it failed.
@@ -160,8 +169,13 @@ pub struct Page {
 
 #[derive(Debug, thiserror::Error)]
 pub enum StoreError {
+    /// A call failed; it may succeed again (a lock held by another process).
     #[error("job store failure: {0}")]
     Backend(String),
+    /// The store cannot be opened at all (in use, corrupt, too new): the
+    /// message says why and what to do.
+    #[error("{0}")]
+    Unusable(String),
     #[error("invalid cursor: {0:?}")]
     BadCursor(String),
 }
@@ -191,14 +205,24 @@ pub trait JobStore: Send + Sync {
     fn cancel(&self, id: &str, now_ms: i64) -> Result<Cancelled, StoreError>;
     fn list(&self, query: &ListQuery) -> Result<Page, StoreError>;
     /// At start: jobs a dead process left running become queued again, unless
-    /// they have been started `max_attempts` times already (then they fail:
-    /// a job that kills the process every time must not loop for ever).
-    /// Returns (re-queued, failed).
+    /// a dying process has ended `max_attempts` of their starts already
+    /// (then they fail: a job that kills the process every time must not loop
+    /// for ever). Starts a drain put back do not count. Returns (re-queued, failed).
     fn recover(&self, max_attempts: u32, now_ms: i64) -> Result<(usize, usize), StoreError>;
+    /// On graceful shutdown: these running jobs go back to the queue, their
+    /// start counted as drained (not toward `max_attempts`). Jobs not running
+    /// any more are left alone. Returns how many were put back.
+    fn requeue_drained(&self, ids: &[String]) -> Result<usize, StoreError>;
+    /// Delete succeeded, failed and cancelled jobs that finished before
+    /// `finished_before_ms`; queued and running jobs are never touched.
+    /// Returns how many were deleted. May commit in several transactions.
+    fn purge_finished(&self, finished_before_ms: i64) -> Result<usize, StoreError>;
     /// Ids of queued jobs, oldest first.
     fn queued_ids(&self) -> Result<Vec<String>, StoreError>;
     fn count_by_status(&self) -> Result<Vec<(JobStatus, u64)>, StoreError>;
-    /// Cheap check that the store answers (readiness).
+    /// Readiness: a real read of the jobs table as a new connection sees it
+    /// (so a file damaged under the running server is noticed), cheap enough
+    /// for every probe.
     fn ping(&self) -> Result<(), StoreError>;
 }
 

@@ -9,3 +9,4 @@ mod service_api;
 mod service_auth;
 mod service_jobs;
 mod service_openapi;
+mod service_store;
