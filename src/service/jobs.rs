@@ -360,7 +360,10 @@ mod tests {
             assert!(!same_json(&a, &other), "{other}");
         }
         // Integers too large for f64 to tell apart are compared exactly.
-        assert!(!same_json(&json!(9007199254740993u64), &json!(9007199254740992u64)));
+        assert!(!same_json(
+            &json!(9007199254740993u64),
+            &json!(9007199254740992u64)
+        ));
     }
 
     /// Issue 11 item 8: padding and key order are not stored.

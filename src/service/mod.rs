@@ -196,14 +196,14 @@ async fn listen(config: &Config, state: routes::AppState) -> Result<(), String> 
 /// Give running jobs the grace period; those still running then go back
 /// to the queue, their start not counted as an attempt.
 async fn drain_jobs(jobs: &Jobs, grace: Duration) {
-    if jobs.busy_workers() == 0 {
-        return;
+    if jobs.busy_workers() > 0 {
+        tracing::info!(
+            running = jobs.busy_workers(),
+            grace_s = grace.as_secs_f64(),
+            "waiting for running jobs"
+        );
     }
-    tracing::info!(
-        running = jobs.busy_workers(),
-        grace_s = grace.as_secs_f64(),
-        "waiting for running jobs"
-    );
+    // Also waits for a job being claimed at the stop (it goes back itself).
     if jobs.drain(grace).await {
         return;
     }

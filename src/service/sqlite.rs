@@ -221,12 +221,10 @@ impl SqliteStore {
 
 /// `PRAGMA quick_check`: every page and index is well formed, or the file is refused.
 fn check_integrity(conn: &Connection, name: &str) -> Result<(), StoreError> {
-    let found = conn
-        .prepare("PRAGMA quick_check(5)")
-        .and_then(|mut stmt| {
-            stmt.query_map([], |r| r.get::<_, String>(0))?
-                .collect::<rusqlite::Result<Vec<String>>>()
-        });
+    let found = conn.prepare("PRAGMA quick_check(5)").and_then(|mut stmt| {
+        stmt.query_map([], |r| r.get::<_, String>(0))?
+            .collect::<rusqlite::Result<Vec<String>>>()
+    });
     match found {
         Ok(lines) if lines == ["ok"] => Ok(()),
         Ok(lines) => Err(corrupt(name, lines.join("; "))),
@@ -721,7 +719,14 @@ mod tests {
     #[test]
     fn purge_removes_old_finished_jobs_only() {
         let s = SqliteStore::in_memory().unwrap();
-        for id in ["old-ok", "old-failed", "old-cancelled", "new-ok", "queued", "running"] {
+        for id in [
+            "old-ok",
+            "old-failed",
+            "old-cancelled",
+            "new-ok",
+            "queued",
+            "running",
+        ] {
             s.insert(job(id, None, 0)).unwrap();
         }
         let ok = Outcome::Succeeded(serde_json::json!(1));
@@ -790,7 +795,9 @@ mod tests {
     fn one_server_per_database_file() {
         let db = TempDb::new("lock");
         let first = SqliteStore::open(&db.0).unwrap();
-        let err = SqliteStore::open(&db.0).err().expect("a second open is refused");
+        let err = SqliteStore::open(&db.0)
+            .err()
+            .expect("a second open is refused");
         let message = err.to_string();
         assert!(matches!(err, StoreError::Unusable(_)), "{message}");
         assert!(message.contains(&db.0.display().to_string()), "{message}");

@@ -32,7 +32,9 @@
 //! result is the same).
 
 use super::problem::operation_status;
-use super::store::{now_ms, Cancelled, JobError, JobRecord, JobStatus, JobStore, Outcome, StoreError};
+use super::store::{
+    now_ms, Cancelled, JobError, JobRecord, JobStatus, JobStore, Outcome, StoreError,
+};
 use crate::operations::{OperationError, Prepare, PreparedOptimisation};
 use crate::optimise::control::{CancelToken, Progress};
 use std::collections::{HashMap, VecDeque};
@@ -459,7 +461,7 @@ impl Jobs {
             )
             .await;
         }
-        tracing::info!(job = %id, "job was cancelled; its outcome is discarded, its last progress kept")
+        tracing::info!(job = %id, "job was cancelled (or put back in the queue at shutdown); its outcome is discarded, its last progress kept")
     }
 }
 
@@ -504,7 +506,10 @@ impl ProgressSink {
     }
 
     fn latest(&self) -> Option<Progress> {
-        self.latest.lock().unwrap_or_else(|p| p.into_inner()).clone()
+        self.latest
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .clone()
     }
 
     /// The job is over: the writer stops (after a write in flight).
@@ -527,9 +532,13 @@ impl ProgressSink {
             };
             let job = id.clone();
             let value = p.clone();
-            let stored = store_retry(&store, "storing progress", &id, Some(closed.clone()), move |s| {
-                s.record_progress(&job, &value)
-            })
+            let stored = store_retry(
+                &store,
+                "storing progress",
+                &id,
+                Some(closed.clone()),
+                move |s| s.record_progress(&job, &value),
+            )
             .await;
             if stored.is_none() {
                 return;
@@ -582,14 +591,24 @@ mod tests {
         )
     }
 
-    fn start_on(store: Arc<dyn JobStore>, capacity: usize, workers: usize, timeout: Duration) -> Arc<Jobs> {
+    fn start_on(
+        store: Arc<dyn JobStore>,
+        capacity: usize,
+        workers: usize,
+        timeout: Duration,
+    ) -> Arc<Jobs> {
         let jobs = Jobs::new(store, capacity, workers, timeout, stand_in());
         tokio::spawn(jobs.clone().dispatch());
         jobs
     }
 
     fn start(capacity: usize, workers: usize, timeout: Duration) -> Arc<Jobs> {
-        start_on(Arc::new(SqliteStore::in_memory().unwrap()), capacity, workers, timeout)
+        start_on(
+            Arc::new(SqliteStore::in_memory().unwrap()),
+            capacity,
+            workers,
+            timeout,
+        )
     }
 
     /// As the submit route does it: reserve, commit, send.
@@ -682,7 +701,10 @@ mod tests {
             }
         ));
         for id in ["d", "e"] {
-            assert_eq!(wait_for(&jobs, id, finished).await.status, JobStatus::Succeeded);
+            assert_eq!(
+                wait_for(&jobs, id, finished).await.status,
+                JobStatus::Succeeded
+            );
         }
         for id in ["a", "b", "c"] {
             let j = jobs.store.get(id).unwrap().unwrap();
@@ -797,6 +819,9 @@ mod tests {
         assert!(jobs.drain(Duration::from_secs(5)).await);
         let a = jobs.store.get("a").unwrap().unwrap();
         assert_eq!((a.status, a.result), (JobStatus::Queued, None));
-        assert_eq!(jobs.store.get("b").unwrap().unwrap().status, JobStatus::Queued);
+        assert_eq!(
+            jobs.store.get("b").unwrap().unwrap().status,
+            JobStatus::Queued
+        );
     }
 }
