@@ -11,3 +11,4 @@ mod service_contract;
 mod service_hostile;
 mod service_jobs;
 mod service_openapi;
+mod service_store;
