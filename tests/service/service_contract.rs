@@ -31,7 +31,8 @@ const DOC_URI: &str = "urn:stockbridge:openapi";
 
 /// A body that stops coming needs a client that holds its connection open
 /// mid-body; `service_hostile` provokes it over raw TCP.
-const STALLED_BODY: &str = "408 needs a client that stops mid-body (tests/service/service_hostile.rs)";
+const STALLED_BODY: &str =
+    "408 needs a client that stops mid-body (tests/service/service_hostile.rs)";
 /// A 500 is a defect or a numerical breakdown.
 const DEFECT: &str = "no request is known to make the computation fail";
 /// SQLite cannot be made to fail from outside the process.

@@ -268,7 +268,20 @@ fn readyz_is_503_when_the_database_is_damaged() {
     assert_eq!(server.get("/readyz").status, 200);
     damage(&server.db, "jobs");
     let p = assert_problem(&server.get("/readyz"), 503);
-    assert!(p["detail"].as_str().unwrap().contains("malformed"), "{p}");
+    // The client gets our words; SQLite's own goes to the log under the request id.
+    assert_eq!(
+        p["type"], "urn:stockbridge:problem:store-unavailable",
+        "{p}"
+    );
+    let id = p["request_id"].as_str().unwrap();
+    assert!(
+        server
+            .log()
+            .iter()
+            .any(|l| l.contains(id) && l.contains("malformed")),
+        "{:?}",
+        server.log()
+    );
 }
 
 /// Issue 11 item 9: a server started on a damaged file used to start and
