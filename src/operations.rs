@@ -15,8 +15,13 @@
 //! - [`PreparedOptimisation`] → [`OptimiseOutput`] (and [`optimisation_svg`]);
 //! - [`PreparedImpedance`] → [`ImpedanceOutput`] (and [`impedance_svg`]).
 //!
-//! [`modes`], [`response`], [`optimise`] and [`impedance`] prepare and
-//! compute in one call. A finished optimisation job is drawn again from its
+//! Every prepared request also tells what it will cost before it runs
+//! ([`Prepare::cost`], estimated in [`budget`]), so an interface can hold it
+//! against a [`Budget`] and pick where to run it; and every computation
+//! takes a cancel token (`compute_with`), checked by the physics' long loops.
+//!
+//! [`modes`], [`response`], [`optimise`] and [`impedance`] prepare, check the
+//! default budget and compute in one call. A finished optimisation job is drawn again from its
 //! stored request and result by [`stored_optimisation_svg`].
 //!
 //! Every picture carries a caption naming its case (conductor, span,
@@ -32,17 +37,19 @@
 
 use crate::aeolian::harmonic;
 use crate::aeolian::life::{fatigue_summary, FatigueSummary};
-use crate::aeolian::modal::{modal_response, worst_end_zones, worst_envelope};
+use crate::aeolian::modal::{modal_response_with, worst_end_zones, worst_envelope};
 use crate::aeolian::response::{EndZone, Envelope, ResonanceResult, SpanResponse, Worst};
 use crate::aeolian::settings::AeolianSettings;
-use crate::aeolian::travelling::{band_grid, judge, Judged, Judgement};
+use crate::aeolian::travelling::{band_grid, judge_with, Judged, Judgement};
 use crate::aeolian::ResponseError;
-use crate::fem::impedance::{frequency_grid, lab_impedance, ImpedancePoint};
+use crate::fem::impedance::{frequency_grid, lab_impedance_with, ImpedancePoint};
 use crate::fem::mesh::MeshSpec;
-use crate::fem::modes::{span_modes, ModeRange};
+use crate::fem::modes::{span_modes_with, ModeRange};
 use crate::fem::waves::loop_length_m;
 use crate::fem::FemError;
 use crate::input::{self, FieldError, InputError, ModesRequest, ResponseDetail, ResponseModel};
+use crate::linalg::cancel::never;
+use crate::linalg::eigen::SolveControl;
 use crate::model::standards::IMPEDANCE_MESSENGER_ELEMENTS;
 use crate::model::{End, Span, Support};
 use crate::optimise::control::{CancelToken, Progress};
@@ -51,8 +58,11 @@ use crate::optimise::{OptimisationResult, Problem};
 use crate::plot::{EndZonePlot, EnvelopePlot, Mark, MarkKind};
 use serde::{Deserialize, Serialize, Serializer};
 
+pub mod budget;
 mod summary;
 pub mod text;
+
+pub use budget::{Budget, Cost};
 
 pub use summary::{ClampAt, DamperSummary, ResponseSummary, SpanSummary, Verdict};
 
@@ -91,6 +101,7 @@ impl OperationError {
     /// error at `path`; anything else is a failed computation.
     fn from_compute(e: impl Into<ResponseError>, path: &str) -> Self {
         match e.into() {
+            e if e.is_cancelled() => OperationError::Cancelled,
             ResponseError::Fem(
                 e @ (FemError::MeshTooLarge { .. } | FemError::SingularDamper { .. }),
             ) => OperationError::Input(InputError::Invalid(vec![FieldError::new(
@@ -118,6 +129,10 @@ pub trait Prepare: Sized {
     fn from_json(text: &str) -> Result<Self, OperationError>;
     /// What the request asks of the model's size.
     fn damper_counts(&self) -> DamperCounts;
+    /// What computing it will cost on a pool of `threads`, told before
+    /// anything large is allocated ([`budget`]); a model too large to build
+    /// is refused here as the computation would refuse it.
+    fn cost(&self, threads: usize) -> Result<Cost, OperationError>;
 }
 
 // ---------------------------------------------------------------- modes
@@ -178,12 +193,28 @@ impl Prepare for PreparedModes {
             search_max_per_end: None,
         }
     }
+
+    fn cost(&self, threads: usize) -> Result<Cost, OperationError> {
+        budget::modes_cost(&self.span, self.range, &self.mesh, threads)
+            .map_err(|e| OperationError::from_compute(e, "modes"))
+    }
 }
 
 impl PreparedModes {
     /// Natural frequencies of the coupled span.
     pub fn compute(self) -> Result<ModesOutput, OperationError> {
-        let solution = span_modes(&self.span, self.range, &self.mesh)
+        self.compute_with(never())
+    }
+
+    /// [`compute`](Self::compute), stopped with [`OperationError::Cancelled`]
+    /// once `cancel` is set. The answer lists frequencies only, so no mode
+    /// shape is kept.
+    pub fn compute_with(self, cancel: &CancelToken) -> Result<ModesOutput, OperationError> {
+        let control = SolveControl {
+            vectors: false,
+            cancel,
+        };
+        let solution = span_modes_with(&self.span, self.range, &self.mesh, control)
             .map_err(|e| OperationError::from_compute(e, "modes"))?;
         let mut assumptions = self.assumptions;
         assumptions.push(format!(
@@ -214,9 +245,17 @@ impl PreparedModes {
     }
 }
 
-/// Natural frequencies of the coupled span: prepare, then compute.
+/// Natural frequencies of the coupled span: prepare, check the default
+/// budget, then compute.
 pub fn modes(case_json: &str) -> Result<ModesOutput, OperationError> {
-    PreparedModes::from_json(case_json)?.compute()
+    within_default_budget(PreparedModes::from_json(case_json)?)?.compute()
+}
+
+/// `prepared`, if its cost is within [`Budget::default`] on this machine's cores.
+fn within_default_budget<P: Prepare>(prepared: P) -> Result<P, OperationError> {
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    Budget::default().check(&prepared.cost(threads)?)?;
+    Ok(prepared)
 }
 
 // ---------------------------------------------------------------- impedance
@@ -251,10 +290,17 @@ impl PreparedImpedance {
 
     /// The laboratory impedance curve of the damper.
     pub fn compute(self) -> Result<ImpedanceOutput, OperationError> {
+        self.compute_with(never())
+    }
+
+    /// [`compute`](Self::compute), stopped with [`OperationError::Cancelled`]
+    /// once `cancel` is set.
+    pub fn compute_with(self, cancel: &CancelToken) -> Result<ImpedanceOutput, OperationError> {
         let request = self.request;
         let grid = frequency_grid(request.from_hz, request.to_hz, request.points);
-        let points = lab_impedance(&request.damper, &grid, IMPEDANCE_MESSENGER_ELEMENTS)
-            .map_err(|e| OperationError::from_compute(e, "damper"))?;
+        let points =
+            lab_impedance_with(&request.damper, &grid, IMPEDANCE_MESSENGER_ELEMENTS, cancel)
+                .map_err(|e| OperationError::from_compute(e, "damper"))?;
         Ok(ImpedanceOutput {
             damper: request.damper.id.clone(),
             points,
@@ -263,9 +309,24 @@ impl PreparedImpedance {
     }
 }
 
+impl Prepare for PreparedImpedance {
+    fn from_json(text: &str) -> Result<Self, OperationError> {
+        PreparedImpedance::from_json(text)
+    }
+
+    /// A damper on its own: no span, no damper on an end.
+    fn damper_counts(&self) -> DamperCounts {
+        DamperCounts::default()
+    }
+
+    fn cost(&self, _threads: usize) -> Result<Cost, OperationError> {
+        Ok(budget::impedance_cost(self.request.points))
+    }
+}
+
 /// Laboratory impedance curve of a damper from the HTTP request form.
 pub fn impedance(request_json: &str) -> Result<ImpedanceOutput, OperationError> {
-    PreparedImpedance::from_json(request_json)?.compute()
+    within_default_budget(PreparedImpedance::from_json(request_json)?)?.compute()
 }
 
 /// The impedance curve as an SVG plot (magnitude, phase, power at 0.1 m/s).
@@ -416,6 +477,19 @@ impl Prepare for PreparedResponse {
             search_max_per_end: None,
         }
     }
+
+    fn cost(&self, threads: usize) -> Result<Cost, OperationError> {
+        budget::response_cost(
+            &self.case.span,
+            &self.settings,
+            &self.mesh,
+            self.case.response_model,
+            self.case.response_points,
+            self.case.governing_frequencies,
+            threads,
+        )
+        .map_err(|e| OperationError::from_compute(e, "wind.speed_m_s"))
+    }
 }
 
 /// The response of one span with the case's model.
@@ -424,8 +498,9 @@ struct ModelResponse {
     /// The model that answered (the modal one for a span too short for two end models).
     answered_by: ResponseModel,
     dofs: usize,
-    /// What draws the envelope: the model that answered, with its solution.
-    shape: Judged,
+    /// What draws the envelope: the model that answered, with its solution
+    /// (None once dropped: the envelope is drawn).
+    shape: Option<Judged>,
 }
 
 /// The bare span's response, for the strain plot.
@@ -470,8 +545,26 @@ impl PreparedResponse {
     /// bare span only for the strain plot, the envelope from the model that
     /// answered.
     pub fn compute(self, wanted: ResponseOutputs) -> Result<ResponseRun, OperationError> {
+        self.compute_with(wanted, never())
+    }
+
+    /// [`compute`](Self::compute), stopped with [`OperationError::Cancelled`]
+    /// once `cancel` is set. The envelope is drawn before the bare span is
+    /// computed, and the damped span's solution dropped, so the strain plot
+    /// never holds two spans' modes at once.
+    pub fn compute_with(
+        self,
+        wanted: ResponseOutputs,
+        cancel: &CancelToken,
+    ) -> Result<ResponseRun, OperationError> {
         let mut assumptions = self.assumptions.clone();
-        let damped = self.model_response(&self.case.span, &mut assumptions)?;
+        let mut damped = self.model_response(&self.case.span, &mut assumptions, cancel)?;
+        let envelope = if wanted.envelope_svg {
+            Some(self.envelope(&damped)?)
+        } else {
+            None
+        };
+        damped.shape = None;
         let bare = if !wanted.strain_svg {
             BareSpan::NotAsked
         } else if self.case.span.dampers.is_empty() {
@@ -479,12 +572,10 @@ impl PreparedResponse {
         } else {
             let mut bare_span = self.case.span.clone();
             bare_span.dampers.clear();
-            BareSpan::Computed(self.model_response(&bare_span, &mut Vec::new())?.response)
-        };
-        let envelope = if wanted.envelope_svg {
-            Some(self.envelope(&damped)?)
-        } else {
-            None
+            BareSpan::Computed(
+                self.model_response(&bare_span, &mut Vec::new(), cancel)?
+                    .response,
+            )
         };
         let pictures = wanted.strain_svg || wanted.envelope_svg;
         Ok(ResponseRun {
@@ -506,23 +597,26 @@ impl PreparedResponse {
         &self,
         span: &Span,
         assumptions: &mut Vec<String>,
+        cancel: &CancelToken,
     ) -> Result<ModelResponse, OperationError> {
         let compute = |e: ResponseError| OperationError::from_compute(e, "wind.speed_m_s");
         let settings = &self.settings;
         let judged = match self.case.response_model {
             ResponseModel::TravellingWave => {
                 let grid = band_grid(settings, self.case.response_points);
-                judge(span, settings, &self.mesh, &grid, &self.numbers).map_err(compute)?
+                judge_with(span, settings, &self.mesh, &grid, &self.numbers, cancel)
+                    .map_err(compute)?
             }
             ResponseModel::HarmonicBalance => {
                 let grid = band_grid(settings, self.case.response_points);
-                let judged =
-                    judge(span, settings, &self.mesh, &grid, &self.numbers).map_err(compute)?;
-                return self.harmonic(span, judged, assumptions);
+                let judged = judge_with(span, settings, &self.mesh, &grid, &self.numbers, cancel)
+                    .map_err(compute)?;
+                return self.harmonic(span, judged, assumptions, cancel);
             }
             ResponseModel::Modal => {
                 let (response, modes) =
-                    modal_response(span, settings, &self.mesh, &self.numbers).map_err(compute)?;
+                    modal_response_with(span, settings, &self.mesh, &self.numbers, cancel)
+                        .map_err(compute)?;
                 Judgement {
                     response,
                     dofs: modes.dofs(),
@@ -552,7 +646,7 @@ impl PreparedResponse {
             response: judged.response,
             answered_by,
             dofs: judged.dofs,
-            shape: judged.by,
+            shape: Some(judged.by),
         })
     }
 
@@ -564,16 +658,21 @@ impl PreparedResponse {
         span: &Span,
         judged: Judgement,
         assumptions: &mut Vec<String>,
+        cancel: &CancelToken,
     ) -> Result<ModelResponse, OperationError> {
         let compute = |e: ResponseError| OperationError::from_compute(e, "wind.speed_m_s");
-        let outcomes = harmonic::at_governing_frequencies(
+        let outcomes = harmonic::at_governing_frequencies_with(
             span,
             &self.settings,
             &self.mesh,
             &judged.response,
             self.case.governing_frequencies,
             &self.numbers,
+            cancel,
         );
+        if cancel.is_cancelled() {
+            return Err(OperationError::Cancelled);
+        }
         let mut solutions = Vec::new();
         for (start_hz, outcome) in outcomes {
             match outcome {
@@ -612,7 +711,7 @@ impl PreparedResponse {
             response: SpanResponse::new(solutions.into_iter().map(|s| s.result).collect()),
             answered_by: ResponseModel::HarmonicBalance,
             dofs,
-            shape: judged.by,
+            shape: Some(judged.by),
         })
     }
 
@@ -623,7 +722,10 @@ impl PreparedResponse {
     fn envelope(&self, damped: &ModelResponse) -> Result<Option<EnvelopeData>, OperationError> {
         let compute = |e: ResponseError| OperationError::from_compute(e, "wind.speed_m_s");
         let span = &self.case.span;
-        let (envelope, zones) = match &damped.shape {
+        let Some(shape) = &damped.shape else {
+            return Ok(None);
+        };
+        let (envelope, zones) = match shape {
             Judged::Modal(modes) => {
                 let found =
                     worst_envelope(span, modes, &damped.response).map_err(|e| compute(e.into()))?;
@@ -965,9 +1067,11 @@ fn number(v: f64, decimals: usize) -> String {
     }
 }
 
-/// Aeolian response over the band: prepare, then compute the JSON answer.
+/// Aeolian response over the band: prepare, check the default budget, then
+/// compute the JSON answer.
 pub fn response(case_json: &str) -> Result<ResponseOutput, OperationError> {
-    let run = PreparedResponse::from_json(case_json)?.compute(ResponseOutputs::default())?;
+    let prepared = within_default_budget(PreparedResponse::from_json(case_json)?)?;
+    let run = prepared.compute(ResponseOutputs::default())?;
     Ok(run.into_answer())
 }
 
@@ -1018,6 +1122,12 @@ impl Prepare for PreparedOptimisation {
             per_end: self.per_end,
             search_max_per_end: Some(self.problem.spec.max_per_end),
         }
+    }
+
+    /// Its memory only: a job has its own time limit.
+    fn cost(&self, threads: usize) -> Result<Cost, OperationError> {
+        budget::optimisation_cost(&self.problem, threads)
+            .map_err(|e| OperationError::from_compute(e, "search"))
     }
 }
 

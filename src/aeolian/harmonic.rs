@@ -41,9 +41,11 @@ use crate::fem::assembly::System;
 use crate::fem::beam::{consistent_mass, gauss4, shape, shape_slope};
 use crate::fem::damper::{counterweight_displacements, dissipated_power_w};
 use crate::fem::mesh::MeshSpec;
-use crate::fem::modes::{span_modes, Mode, ModeRange};
+use crate::fem::modes::{span_modes_with, Mode, ModeRange};
 use crate::fem::waves::wavenumbers;
 use crate::fem::FemError;
+use crate::linalg::cancel::{never, CancelToken};
+use crate::linalg::eigen::SolveControl;
 use crate::linalg::skyline::{LdlFactor, SkylineMatrix};
 use crate::model::standards::BENDING_POINT_M;
 use crate::model::{End, Span, Support};
@@ -111,14 +113,28 @@ pub fn harmonic_balance(
     start: HarmonicStart,
     damper_numbers: &[usize],
 ) -> Result<HarmonicSolution, ResponseError> {
+    harmonic_balance_with(span, settings, mesh, start, damper_numbers, never())
+}
+
+/// [`harmonic_balance`], stopping once `cancel` is set (checked by the
+/// start mode's solve and at every shape iteration).
+pub fn harmonic_balance_with(
+    span: &Span,
+    settings: &AeolianSettings,
+    mesh: &MeshSpec,
+    start: HarmonicStart,
+    damper_numbers: &[usize],
+    cancel: &CancelToken,
+) -> Result<HarmonicSolution, ResponseError> {
     require_positive("harmonic start frequency_hz", start.frequency_hz)?;
     require_positive("harmonic start y_max_zp_m", start.y_max_zp_m)?;
-    let (system, mode) = start_mode(span, start.frequency_hz, mesh)?;
+    let (system, mode) = start_mode(span, start.frequency_hz, mesh, cancel)?;
     let evaluator = ClampEvaluator::new(settings, span.tension_n, span.conductor.ei_min_nm2)?;
     let solver = Solver {
         span,
         system: &system,
         settings,
+        cancel,
     };
     let first = solver.first_iterate(&mode, start.y_max_zp_m);
     let outcome = solver.iterate(first)?;
@@ -140,7 +156,16 @@ pub fn harmonic_balance(
 /// The undamped span mode nearest f (most of its kinetic energy in the
 /// conductor, so never a damper's own), from an interval of about one mode
 /// spacing each side, widened until it holds one.
-fn start_mode(span: &Span, f: f64, mesh: &MeshSpec) -> Result<(System, Mode), FemError> {
+fn start_mode(
+    span: &Span,
+    f: f64,
+    mesh: &MeshSpec,
+    cancel: &CancelToken,
+) -> Result<(System, Mode), FemError> {
+    let control = SolveControl {
+        vectors: true,
+        cancel,
+    };
     let c = &span.conductor;
     let spacing = (span.tension_n / c.mass_kg_m).sqrt() / (2.0 * span.length_m);
     let mut half = spacing.max(1e-3 * f);
@@ -149,7 +174,7 @@ fn start_mode(span: &Span, f: f64, mesh: &MeshSpec) -> Result<(System, Mode), Fe
             from_hz: (f - half).max(0.0),
             to_hz: f + half,
         };
-        let solution = span_modes(span, range, mesh)?;
+        let solution = span_modes_with(span, range, mesh, control)?;
         let system = solution.system;
         let nearest = solution
             .modes
@@ -285,6 +310,7 @@ impl<'a> DistributedDamping<'a> {
             span: self.span,
             system: self.system,
             settings: self.settings,
+            cancel: never(),
         }
     }
 }
@@ -431,6 +457,7 @@ struct Solver<'a> {
     span: &'a Span,
     system: &'a System,
     settings: &'a AeolianSettings,
+    cancel: &'a CancelToken,
 }
 
 /// One iterate: the shape (largest nodal |w| = 1), its eigenvalue estimate
@@ -487,6 +514,9 @@ impl<'a> Solver<'a> {
     fn iterate(&self, mut it: Iterate) -> Result<Outcome, FemError> {
         let mut workspace = LdlFactor::<Complex64>::workspace(&self.system.mass);
         for n in 1..=MAX_ITERATIONS {
+            if self.cancel.is_cancelled() {
+                return Err(FemError::cancelled());
+            }
             let omega = it.lambda.re.max(0.0).sqrt();
             let profile = self.profile(&it.shape, omega);
             let unit_damper_w = self.unit_damper_power(&it.shape, omega);
@@ -974,6 +1004,20 @@ pub fn at_governing_frequencies(
     count: usize,
     damper_numbers: &[usize],
 ) -> Vec<(f64, Result<HarmonicSolution, ResponseError>)> {
+    at_governing_frequencies_with(span, settings, mesh, judged, count, damper_numbers, never())
+}
+
+/// [`at_governing_frequencies`]; once `cancel` is set every start still
+/// running stops with a cancelled error.
+pub fn at_governing_frequencies_with(
+    span: &Span,
+    settings: &AeolianSettings,
+    mesh: &MeshSpec,
+    judged: &SpanResponse,
+    count: usize,
+    damper_numbers: &[usize],
+    cancel: &CancelToken,
+) -> Vec<(f64, Result<HarmonicSolution, ResponseError>)> {
     governing_frequencies(judged, count)
         .into_par_iter()
         .map(|(frequency_hz, y_max_zp_m)| {
@@ -983,7 +1027,7 @@ pub fn at_governing_frequencies(
             };
             (
                 frequency_hz,
-                harmonic_balance(span, settings, mesh, start, damper_numbers),
+                harmonic_balance_with(span, settings, mesh, start, damper_numbers, cancel),
             )
         })
         .collect()

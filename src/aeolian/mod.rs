@@ -61,6 +61,13 @@ pub enum ResponseError {
     Law(#[from] AeolianError),
 }
 
+impl ResponseError {
+    /// Whether the computation was stopped by its cancel token, not failed.
+    pub fn is_cancelled(&self) -> bool {
+        matches!(self, ResponseError::Fem(e) if e.is_cancelled())
+    }
+}
+
 /// Checks that `value` is finite and strictly positive.
 pub(crate) fn require_positive(quantity: &'static str, value: f64) -> Result<f64, AeolianError> {
     if value.is_finite() && value > 0.0 {

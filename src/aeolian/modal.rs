@@ -38,9 +38,11 @@ use crate::fem::assembly::System;
 use crate::fem::beam::{shape, shape_slope};
 use crate::fem::damper::{counterweight_displacements, dissipated_power_w};
 use crate::fem::mesh::MeshSpec;
-use crate::fem::modes::{span_modes, Mode, ModeRange};
+use crate::fem::modes::{span_modes_with, Mode, ModeRange};
 use crate::fem::waves::{loop_length_m, wavenumbers};
 use crate::fem::FemError;
+use crate::linalg::cancel::{never, CancelToken};
+use crate::linalg::eigen::SolveControl;
 use crate::linalg::skyline::{combine, LdlFactor, LinalgError, SkylineMatrix};
 use crate::model::standards::BENDING_POINT_M;
 use crate::model::{End, Span, Support};
@@ -129,7 +131,19 @@ pub fn modal_response(
     mesh: &MeshSpec,
     damper_numbers: &[usize],
 ) -> Result<(SpanResponse, DampedModes), ResponseError> {
-    let modes = damped_modes(span, settings.band_hz(), mesh)?;
+    modal_response_with(span, settings, mesh, damper_numbers, never())
+}
+
+/// [`modal_response`], stopping once `cancel` is set (checked by the
+/// undamped solve's sweeps and before each damped mode).
+pub fn modal_response_with(
+    span: &Span,
+    settings: &AeolianSettings,
+    mesh: &MeshSpec,
+    damper_numbers: &[usize],
+    cancel: &CancelToken,
+) -> Result<(SpanResponse, DampedModes), ResponseError> {
+    let modes = damped_modes_with(span, settings.band_hz(), mesh, cancel)?;
     let evaluator = ClampEvaluator::new(settings, span.tension_n, span.conductor.ei_min_nm2)?;
     let results: Vec<ResonanceResult> = modes
         .modes
@@ -155,14 +169,33 @@ pub fn damped_modes(
     band_hz: [f64; 2],
     mesh: &MeshSpec,
 ) -> Result<DampedModes, FemError> {
+    damped_modes_with(span, band_hz, mesh, never())
+}
+
+/// [`damped_modes`], stopping once `cancel` is set.
+pub fn damped_modes_with(
+    span: &Span,
+    band_hz: [f64; 2],
+    mesh: &MeshSpec,
+    cancel: &CancelToken,
+) -> Result<DampedModes, FemError> {
     let [from_hz, to_hz] = band_hz;
-    let undamped = span_modes(span, ModeRange::Interval { from_hz, to_hz }, mesh)?;
+    let control = SolveControl {
+        vectors: true,
+        cancel,
+    };
+    let undamped = span_modes_with(span, ModeRange::Interval { from_hz, to_hz }, mesh, control)?;
     let system = undamped.system;
     let pencil = Pencil::new(&system)?;
     let found: Result<Vec<DampedMode>, FemError> = undamped
         .modes
         .par_iter()
-        .map(|start| pencil.refine(start, &[]))
+        .map(|start| {
+            if cancel.is_cancelled() {
+                return Err(FemError::cancelled());
+            }
+            pencil.refine(start, &[])
+        })
         .collect();
     let mut found = found?;
     rerun_duplicates(&pencil, &undamped.modes, &mut found)?;

@@ -8,7 +8,7 @@
 //! per end per frequency: it answers every request and judges the optimiser.
 
 use super::balance::{Balance, Powers};
-use super::modal::{modal_response, DampedModes};
+use super::modal::{modal_response_with, DampedModes};
 use super::response::{
     zone_distances_m, ClampEvaluator, ClampId, DamperAmplitudes, EndZone, Envelope,
     ResonanceReport, ResonanceResult, SpanResponse,
@@ -21,6 +21,7 @@ use super::ResponseError;
 use crate::fem::end_model::{wave_energy_flux_w, EndModel, EndResponse};
 use crate::fem::mesh::MeshSpec;
 use crate::fem::FemError;
+use crate::linalg::cancel::{never, CancelToken};
 use crate::model::{End, Span, Support};
 
 /// `points` frequencies spaced geometrically across the band.
@@ -122,6 +123,18 @@ impl TravellingWaveModel {
         frequencies_hz: &[f64],
         damper_numbers: &[usize],
     ) -> Result<SpanResponse, ResponseError> {
+        self.response_with(settings, frequencies_hz, damper_numbers, never())
+    }
+
+    /// [`response`](Self::response), stopping once `cancel` is set (checked
+    /// at every frequency: one end-model solve per end each).
+    pub fn response_with(
+        &self,
+        settings: &AeolianSettings,
+        frequencies_hz: &[f64],
+        damper_numbers: &[usize],
+        cancel: &CancelToken,
+    ) -> Result<SpanResponse, ResponseError> {
         let evaluator = ClampEvaluator::new(
             settings,
             self.span.tension_n,
@@ -129,6 +142,9 @@ impl TravellingWaveModel {
         )?;
         let mut out = Vec::with_capacity(frequencies_hz.len());
         for &f in frequencies_hz {
+            if cancel.is_cancelled() {
+                return Err(FemError::cancelled().into());
+            }
             let ends = self.responses(f)?;
             let balance = self.balance_at(settings, f, &ends);
             let incident = balance.incident_m;
@@ -509,6 +525,20 @@ pub struct Judgement {
     pub by: Judged,
 }
 
+/// Whether the judge answers `span` with travelling waves: a tensioned span
+/// long enough for its two end models (at `mesh`'s top frequency); the
+/// modal model answers the others. Told without building the end models,
+/// so that a request's cost is known before it runs.
+pub fn uses_travelling_waves(span: &Span, mesh: &MeshSpec) -> Result<bool, FemError> {
+    if !(span.tension_n > 0.0) {
+        return Ok(false);
+    }
+    let top = mesh.top_frequency_hz;
+    let (a, _) = EndModel::end_span(span, End::A, top, None)?;
+    let (b, _) = EndModel::end_span(span, End::B, top, None)?;
+    Ok(a.length_m + b.length_m <= span.length_m)
+}
+
 /// Judges `span` over the band (see [`Judgement`]).
 pub fn judge(
     span: &Span,
@@ -517,17 +547,27 @@ pub fn judge(
     grid_hz: &[f64],
     damper_numbers: &[usize],
 ) -> Result<Judgement, ResponseError> {
-    if span.tension_n > 0.0 {
+    judge_with(span, settings, mesh, grid_hz, damper_numbers, never())
+}
+
+/// [`judge`], stopping once `cancel` is set.
+pub fn judge_with(
+    span: &Span,
+    settings: &AeolianSettings,
+    mesh: &MeshSpec,
+    grid_hz: &[f64],
+    damper_numbers: &[usize],
+    cancel: &CancelToken,
+) -> Result<Judgement, ResponseError> {
+    if uses_travelling_waves(span, mesh)? {
         let model = TravellingWaveModel::new(span, mesh)?;
-        if !model.ends_overlap() {
-            return Ok(Judgement {
-                response: model.response(settings, grid_hz, damper_numbers)?,
-                dofs: model.dofs(),
-                by: Judged::TravellingWave(model),
-            });
-        }
+        return Ok(Judgement {
+            response: model.response_with(settings, grid_hz, damper_numbers, cancel)?,
+            dofs: model.dofs(),
+            by: Judged::TravellingWave(model),
+        });
     }
-    let (response, modes) = modal_response(span, settings, mesh, damper_numbers)?;
+    let (response, modes) = modal_response_with(span, settings, mesh, damper_numbers, cancel)?;
     Ok(Judgement {
         response,
         dofs: modes.dofs(),

@@ -119,6 +119,42 @@ pub fn assemble_with_ends(
     })
 }
 
+/// The size of a system before it is assembled: what its matrices and
+/// factorisations will hold and cost, for a request's budget.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SystemSize {
+    /// Unknowns.
+    pub dofs: usize,
+    /// Entries one skyline matrix (or one LDLᵀ factor) of the system stores.
+    pub profile_entries: usize,
+    /// Σ over columns of the column height squared: the multiply-adds of one
+    /// LDLᵀ factorisation, to a constant.
+    pub factor_work: f64,
+}
+
+/// The size of `assemble_with_ends(span, mesh, ends)`'s system, counted from
+/// the DOF numbering and the profile alone (nothing of size profile is
+/// allocated).
+pub fn system_size(
+    span: &Span,
+    mesh: &Mesh,
+    ends: [Option<Support>; 2],
+) -> Result<SystemSize, FemError> {
+    let dofs = number_dofs(ends, mesh, span.dampers.len())?;
+    let free = |list: &[Option<usize>]| list.iter().flatten().copied().collect::<Vec<usize>>();
+    let coupled: Vec<Vec<usize>> = (0..mesh.elements())
+        .map(|e| free(&element_dofs(&dofs, e)))
+        .chain(dofs.damper.iter().map(|local| free(local)))
+        .collect();
+    let first_row = profile_from_elements(dofs.count, coupled.iter().map(Vec::as_slice));
+    let heights = first_row.iter().enumerate().map(|(j, &f)| (j + 1 - f) as f64);
+    Ok(SystemSize {
+        dofs: dofs.count,
+        profile_entries: first_row.iter().enumerate().map(|(j, &f)| j + 1 - f).sum(),
+        factor_work: heights.map(|h| h * h).sum(),
+    })
+}
+
 fn number_dofs(
     ends: [Option<Support>; 2],
     mesh: &Mesh,

@@ -5,6 +5,7 @@
 
 use super::damper::{clamp_dynamic_stiffness, damper_matrices};
 use super::FemError;
+use crate::linalg::cancel::{never, CancelToken};
 use crate::model::standards::LAB_VELOCITY_M_S;
 use crate::model::Damper;
 use num_complex::Complex64;
@@ -44,23 +45,41 @@ pub fn lab_impedance(
     frequencies_hz: &[f64],
     messenger_elements: usize,
 ) -> Result<Vec<ImpedancePoint>, FemError> {
+    lab_impedance_with(damper, frequencies_hz, messenger_elements, never())
+}
+
+/// Frequencies of the sweep between two checks of the cancel token.
+const CANCEL_CHECK_POINTS: usize = 64;
+
+/// [`lab_impedance`], stopping with a cancelled error once `cancel` is set
+/// (checked every [`CANCEL_CHECK_POINTS`] frequencies).
+pub fn lab_impedance_with(
+    damper: &Damper,
+    frequencies_hz: &[f64],
+    messenger_elements: usize,
+    cancel: &CancelToken,
+) -> Result<Vec<ImpedancePoint>, FemError> {
     // Orientation does not matter with θ = 0: Z_ww is symmetric in the arm signs.
     let matrices = damper_matrices(damper, [1.0, -1.0], messenger_elements);
-    frequencies_hz
-        .iter()
-        .map(|&f| {
+    let mut points = Vec::with_capacity(frequencies_hz.len());
+    for chunk in frequencies_hz.chunks(CANCEL_CHECK_POINTS) {
+        if cancel.is_cancelled() {
+            return Err(FemError::cancelled());
+        }
+        for &f in chunk {
             let omega = 2.0 * PI * f;
             let z = clamp_dynamic_stiffness(&matrices, omega)
                 .ok_or(FemError::SingularDamper { frequency_hz: f })?;
             let z_lab = z[(0, 0)] / Complex64::new(0.0, omega);
-            Ok(ImpedancePoint {
+            points.push(ImpedancePoint {
                 frequency_hz: f,
                 impedance_ns_m: Impedance {
                     magnitude: z_lab.norm(),
                     phase_deg: z_lab.arg().to_degrees(),
                 },
                 power_w_at_0_1_m_s: 0.5 * LAB_VELOCITY_M_S * LAB_VELOCITY_M_S * z_lab.re,
-            })
-        })
-        .collect()
+            });
+        }
+    }
+    Ok(points)
 }

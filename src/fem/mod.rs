@@ -34,3 +34,15 @@ pub enum FemError {
     #[error("{0}")]
     Invalid(String),
 }
+
+impl FemError {
+    /// The error of a computation stopped by its cancel token.
+    pub fn cancelled() -> Self {
+        FemError::Linalg(LinalgError::Cancelled)
+    }
+
+    /// Whether the computation was stopped by its cancel token, not failed.
+    pub fn is_cancelled(&self) -> bool {
+        matches!(self, FemError::Linalg(LinalgError::Cancelled))
+    }
+}

@@ -119,6 +119,19 @@ pub enum Tension {
     HOverWM(f64),
 }
 
+impl Tension {
+    /// The path of the field the tension was given in, under `prefix`
+    /// (`span.tension.newtons`).
+    pub(crate) fn path(&self, prefix: &str) -> String {
+        let field = match self {
+            Tension::Newtons(_) => "newtons",
+            Tension::RtsPercent(_) => "rts_percent",
+            Tension::HOverWM(_) => "h_over_w_m",
+        };
+        super::error::join(prefix, field)
+    }
+}
+
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct TensionFields {

@@ -4,6 +4,7 @@
 
 use super::case::{ConductorData, ConductorRef, Tension};
 use super::error::join;
+use super::ranges::{self, shown};
 use super::resolver::{known_list, Resolver};
 use crate::catalogue::Catalogue;
 use crate::model::standards::STANDARD_GRAVITY_M_S2;
@@ -40,12 +41,15 @@ pub(crate) fn resolve_conductor(
 fn check_conductor(c: &ConductorData, path: &str, p: &mut Resolver) -> bool {
     let before = p.error_count();
     let f = |name: &str| join(path, name);
-    p.positive(&f("mass_kg_m"), c.mass_kg_m);
-    let ei_min_ok = p.positive(&f("ei_min_nm2"), c.ei_min_nm2);
-    p.positive_opt(&f("diameter_m"), c.diameter_m);
-    p.positive_opt(&f("rts_n"), c.rts_n);
+    p.within(&f("mass_kg_m"), c.mass_kg_m, &ranges::CONDUCTOR_MASS_KG_M);
+    let ei_min_ok = p.within(&f("ei_min_nm2"), c.ei_min_nm2, &ranges::CONDUCTOR_EI_NM2);
+    p.within_opt(&f("diameter_m"), c.diameter_m, &ranges::CONDUCTOR_DIAMETER_M);
+    p.within_opt(&f("rts_n"), c.rts_n, &ranges::CONDUCTOR_RTS_N);
     if let Some(ei_max) = c.ei_max_nm2 {
-        if p.positive(&f("ei_max_nm2"), ei_max) && ei_min_ok && ei_max < c.ei_min_nm2 {
+        if p.within(&f("ei_max_nm2"), ei_max, &ranges::CONDUCTOR_EI_NM2)
+            && ei_min_ok
+            && ei_max < c.ei_min_nm2
+        {
             p.push(
                 f("ei_max_nm2"),
                 format!(
@@ -55,18 +59,31 @@ fn check_conductor(c: &ConductorData, path: &str, p: &mut Resolver) -> bool {
             );
         }
     }
-    p.positive_opt(&f("outer_strand_diameter_m"), c.outer_strand_diameter_m);
-    p.positive_opt(&f("outer_strand_modulus_pa"), c.outer_strand_modulus_pa);
-    p.positive_opt(
+    p.within_opt(
+        &f("outer_strand_diameter_m"),
+        c.outer_strand_diameter_m,
+        &ranges::STRAND_DIAMETER_M,
+    );
+    p.within_opt(
+        &f("outer_strand_modulus_pa"),
+        c.outer_strand_modulus_pa,
+        &ranges::STRAND_MODULUS_PA,
+    );
+    p.within_opt(
         &f("slip_curvature_alpha_per_m"),
         c.slip_curvature_alpha_per_m,
+        &ranges::SLIP_CURVATURE_PER_M,
     );
     if c.aluminium_layers == Some(0) {
         p.push(f("aluminium_layers"), "must be at least 1, got 0");
     }
     if let Some(table) = &c.safe_bending_amplitude_pp_mm {
         for (key, v) in table {
-            p.positive(&join(&f("safe_bending_amplitude_pp_mm"), key), *v);
+            p.within(
+                &join(&f("safe_bending_amplitude_pp_mm"), key),
+                *v,
+                &ranges::SAFE_BENDING_AMPLITUDE_PP_MM,
+            );
         }
     }
     p.error_count() == before
@@ -85,7 +102,7 @@ pub(crate) fn resolve_tension(
     let (field, tension_n) = match *t {
         Tension::Newtons(x) => {
             let fp = join(path, "newtons");
-            if !p.non_negative(&fp, x) {
+            if !p.within(&fp, x, &ranges::TENSION_N) {
                 return None;
             }
             (fp, x)
@@ -113,16 +130,20 @@ pub(crate) fn resolve_tension(
         }
         Tension::HOverWM(c_m) => {
             let fp = join(path, "h_over_w_m");
-            let ok = p.positive(&fp, c_m);
+            let ok = p.within(&fp, c_m, &ranges::H_OVER_W_M);
             let c = conductor?;
             if !ok {
                 return None;
             }
             let tension = c_m * c.mass_kg_m * STANDARD_GRAVITY_M_S2;
-            if !tension.is_finite() {
+            if !ranges::TENSION_N.contains(tension) {
                 p.push(
                     fp,
-                    format!("H/w = {c_m} m gives a tension that is not finite"),
+                    format!(
+                        "H/w = {c_m} m gives a tension of {} N, outside the range {}",
+                        shown(tension),
+                        ranges::TENSION_N
+                    ),
                 );
                 return None;
             }

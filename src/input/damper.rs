@@ -4,6 +4,7 @@
 
 use super::case::{ArmData, DamperData, DamperPlacement, DamperRef};
 use super::error::{index, join};
+use super::ranges;
 use super::resolver::{known_list, or_root, Resolver};
 use crate::catalogue::Catalogue;
 use crate::model::placement::heavier_arm;
@@ -97,7 +98,7 @@ fn clamp(d: &DamperData, path: &str, label: &str, p: &mut Resolver) -> [f64; 2] 
     let f = |name: &str| join(path, name);
     let clamp_height_m = match d.clamp_height_m {
         Some(h) => {
-            p.non_negative(&f("clamp_height_m"), h);
+            p.within(&f("clamp_height_m"), h, &ranges::CLAMP_HEIGHT_M);
             h
         }
         None => {
@@ -107,10 +108,10 @@ fn clamp(d: &DamperData, path: &str, label: &str, p: &mut Resolver) -> [f64; 2] 
             DEFAULT_CLAMP_HEIGHT_M
         }
     };
-    p.non_negative(&f("clamp_mass_kg"), d.clamp_mass_kg);
+    p.within(&f("clamp_mass_kg"), d.clamp_mass_kg, &ranges::CLAMP_MASS_KG);
     let clamp_inertia_kg_m2 = match d.clamp_inertia_kg_m2 {
         Some(j) => {
-            p.non_negative(&f("clamp_inertia_kg_m2"), j);
+            p.within(&f("clamp_inertia_kg_m2"), j, &ranges::ROTARY_INERTIA_KG_M2);
             j
         }
         None => {
@@ -194,14 +195,20 @@ fn check_arm(a: &ArmData, path: &str, p: &mut Resolver) {
     if a.name.trim().is_empty() {
         p.push(f("name"), "must not be empty");
     }
-    let length_ok = p.positive(&f("length_m"), a.length_m);
-    p.positive(&f("ei_nm2"), a.ei_nm2);
-    p.non_negative(&f("mass_kg_m"), a.mass_kg_m);
-    if let Some(eta) = a.loss_factor {
-        p.non_negative(&f("loss_factor"), eta);
-    }
-    p.non_negative(&f("counterweight_kg"), a.counterweight_kg);
-    p.non_negative(&f("inertia_kg_m2"), a.inertia_kg_m2);
+    let length_ok = p.within(&f("length_m"), a.length_m, &ranges::ARM_LENGTH_M);
+    p.within(&f("ei_nm2"), a.ei_nm2, &ranges::ARM_EI_NM2);
+    p.within(&f("mass_kg_m"), a.mass_kg_m, &ranges::ARM_MASS_KG_M);
+    p.within_opt(&f("loss_factor"), a.loss_factor, &ranges::LOSS_FACTOR);
+    p.within(
+        &f("counterweight_kg"),
+        a.counterweight_kg,
+        &ranges::COUNTERWEIGHT_KG,
+    );
+    p.within(
+        &f("inertia_kg_m2"),
+        a.inertia_kg_m2,
+        &ranges::ROTARY_INERTIA_KG_M2,
+    );
     if let Some(e) = a.cg_offset_m {
         if p.non_negative(&f("cg_offset_m"), e) && length_ok && e > a.length_m {
             p.push(

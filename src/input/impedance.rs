@@ -5,6 +5,7 @@
 use super::case::{DamperData, DamperRef};
 use super::damper::resolve_damper;
 use super::error::{from_value, parse_object_as, parse_value, FieldError, InputError};
+use super::ranges;
 use super::resolver::{dedup, Resolver};
 use crate::model;
 use serde::{Deserialize, Serialize};
@@ -72,8 +73,8 @@ fn resolve_impedance_at(
             }
         ));
     }
-    let a = p.positive("from_hz", from_hz);
-    let b = p.positive("to_hz", to_hz);
+    let a = p.within("from_hz", from_hz, &ranges::IMPEDANCE_FROM_HZ);
+    let b = p.within("to_hz", to_hz, &ranges::FREQUENCY_HZ);
     if a && b && from_hz >= to_hz {
         p.push(
             "to_hz",

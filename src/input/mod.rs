@@ -15,6 +15,7 @@
 //! - `conductor`, `damper`, `settings`, `balance_settings`, `search`,
 //!   `resolve`: checks and resolution, one part of a request each.
 //! - `impedance`: the damper impedance request, HTTP and CLI forms.
+//! - `ranges`: the physical range of every number, one constant each.
 
 mod balance_settings;
 pub mod case;
@@ -22,6 +23,7 @@ mod conductor;
 mod damper;
 pub mod error;
 mod impedance;
+mod ranges;
 mod resolve;
 mod resolver;
 mod search;

@@ -8,10 +8,11 @@
 //! refuses.
 
 use super::balance_settings::aeolian_settings;
-use super::case::{Case, ConductorData, ModesRequest, ResponseDetail, ResponseModel};
+use super::case::{Case, ConductorData, ModesRequest, ResponseDetail, ResponseModel, Tension};
 use super::conductor::{resolve_conductor, resolve_tension};
 use super::damper::place_dampers;
 use super::error::InputError;
+use super::ranges;
 use super::resolver::{dedup, Resolver};
 use super::search::resolve_search;
 use super::settings::{
@@ -26,9 +27,6 @@ use crate::model::standards::{GOVERNING_FREQUENCIES, REPORT_BAND_POINTS};
 const MAX_GOVERNING_FREQUENCIES: usize = 20;
 use crate::model::{self, End, Support};
 use crate::optimise::Problem;
-
-/// Longest span accepted, far beyond any built (about 5 km).
-pub(crate) const MAX_SPAN_LENGTH_M: f64 = 100_000.0;
 
 /// Most dampers one case may place, far beyond any span's practice: it
 /// bounds the placement and overlap checks (quadratic in the count) before
@@ -160,19 +158,11 @@ fn resolve_case_in(case: &Case, p: &mut Resolver) -> Option<ResolvedCase> {
     })
 }
 
+/// The span length, within [`ranges::SPAN_LENGTH_M`] (the longest overhead
+/// spans are about 5 km).
 fn span_length(l: f64, p: &mut Resolver) -> Option<f64> {
-    let ok = p.positive("span.length_m", l);
-    if ok && l > MAX_SPAN_LENGTH_M {
-        p.push(
-            "span.length_m",
-            format!(
-                "must not exceed {MAX_SPAN_LENGTH_M} m (the longest overhead spans are \
-                 about 5 km), got {l}"
-            ),
-        );
-        return None;
-    }
-    ok.then_some(l)
+    p.within("span.length_m", l, &ranges::SPAN_LENGTH_M)
+        .then_some(l)
 }
 
 /// A case ready for the aeolian response.
@@ -192,7 +182,7 @@ pub(crate) struct ResponseCase {
 pub(crate) fn load_response(json: &str) -> Result<ResponseCase, InputError> {
     let raw = super::parse_case(json)?;
     let detail = raw.response.as_ref().and_then(|r| r.detail);
-    response_case(resolve_case(&raw)?, detail)
+    response_case(resolve_case(&raw)?, &raw.span.tension, detail)
 }
 
 /// The energy balance's settings of a resolved case, and how much of the
@@ -200,9 +190,11 @@ pub(crate) fn load_response(json: &str) -> Result<ResponseCase, InputError> {
 /// modes and optimisations list no resonances.
 fn response_case(
     case: ResolvedCase,
+    tension: &Tension,
     detail: Option<ResponseDetail>,
 ) -> Result<ResponseCase, InputError> {
     let mut p = Resolver::new();
+    response_tension(case.span.tension_n, tension, &mut p);
     let settings = aeolian_settings(&case, &mut p);
     let detail = response_detail(detail, case.governing_frequencies, &mut p);
     let (settings, extra) = p.finish(settings, "the case")?;
@@ -216,6 +208,21 @@ fn response_case(
         detail,
         assumptions,
     })
+}
+
+/// The aeolian response needs a tensioned span ([`ranges::RESPONSE_TENSION_N`]);
+/// a modes request may have none. Refused at the tension's own field.
+fn response_tension(tension_n: f64, given: &Tension, p: &mut Resolver) {
+    let range = &ranges::RESPONSE_TENSION_N;
+    if !range.contains(tension_n) {
+        p.push(
+            given.path("span.tension"),
+            format!(
+                "the aeolian response needs a tensioned span: the tension must be {range}, got {} N",
+                ranges::shown(tension_n)
+            ),
+        );
+    }
 }
 
 /// `response.detail`, "worst" when not given (and said so).

@@ -6,6 +6,7 @@
 //! for checks that depend on an earlier one.
 
 use super::error::{FieldError, InputError, ROOT_PATH};
+use super::ranges::{shown, Range};
 
 #[derive(Debug, Default)]
 pub(crate) struct Resolver {
@@ -154,9 +155,22 @@ impl Resolver {
         }
     }
 
-    /// An optional value that must be positive when given.
-    pub(crate) fn positive_opt(&mut self, path: &str, v: Option<f64>) -> bool {
-        v.is_none_or(|v| self.positive(path, v))
+    /// v in `range` (finite), the range with its unit in the refusal.
+    pub(crate) fn within(&mut self, path: &str, v: f64, range: &Range) -> bool {
+        if !self.finite(path, v) {
+            return false;
+        }
+        if range.contains(v) {
+            true
+        } else {
+            self.push(path, format!("must be {range}, got {}", shown(v)));
+            false
+        }
+    }
+
+    /// An optional value that must be in `range` when given.
+    pub(crate) fn within_opt(&mut self, path: &str, v: Option<f64>, range: &Range) -> bool {
+        v.is_none_or(|v| self.within(path, v, range))
     }
 }
 

@@ -8,6 +8,7 @@ use super::case::{
     WindDistribution, WindSpec,
 };
 use super::error::join;
+use super::ranges::{self, shown};
 use super::resolver::{known_list, or_root, Resolver};
 use crate::aeolian::response::ClampKind;
 use crate::aeolian::self_damping::{Exponent, ExponentOverrides, SelfDampingPreset};
@@ -111,7 +112,7 @@ pub(crate) fn resolve_wind(
     let speed_m_s = wind_band(w.speed_m_s, &f("speed_m_s"), p);
     let strouhal = match w.strouhal {
         Some(st) => {
-            p.open_interval(&f("strouhal"), st, 0.0, 1.0);
+            p.within(&f("strouhal"), st, &ranges::STROUHAL);
             st
         }
         None => {
@@ -166,8 +167,20 @@ pub(crate) fn resolve_wind(
 fn wind_band(given: Option<[f64; 2]>, path: &str, p: &mut Resolver) -> [f64; 2] {
     match given {
         Some([lo, hi]) => {
-            if p.finite(path, lo) && p.finite(path, hi) && !(lo > 0.0 && lo < hi) {
-                p.push(path, format!("must satisfy 0 < lo < hi, got [{lo}, {hi}]"));
+            let range = &ranges::WIND_SPEED_M_S;
+            if p.finite(path, lo) && p.finite(path, hi) {
+                if !(range.contains(lo) && range.contains(hi)) {
+                    p.push(
+                        path,
+                        format!(
+                            "both speeds must be {range}, got [{}, {}]",
+                            shown(lo),
+                            shown(hi)
+                        ),
+                    );
+                } else if lo >= hi {
+                    p.push(path, format!("must satisfy lo < hi, got [{lo}, {hi}]"));
+                }
             }
             [lo, hi]
         }
@@ -212,8 +225,16 @@ fn wind_distribution(d: &WindDistribution, dp: &str, p: &mut Resolver) -> WindDi
             scale_m_s,
             fraction,
         } => {
-            p.positive(&format!("{dp}.weibull.shape"), *shape);
-            p.positive(&format!("{dp}.weibull.scale_m_s"), *scale_m_s);
+            p.within(
+                &format!("{dp}.weibull.shape"),
+                *shape,
+                &ranges::WEIBULL_SHAPE,
+            );
+            p.within(
+                &format!("{dp}.weibull.scale_m_s"),
+                *scale_m_s,
+                &ranges::WEIBULL_SCALE_M_S,
+            );
             let fraction = match fraction {
                 Some(fr) => {
                     let path = format!("{dp}.weibull.fraction");
@@ -241,14 +262,24 @@ fn wind_distribution(d: &WindDistribution, dp: &str, p: &mut Resolver) -> WindDi
             }
             for (i, b) in bins.iter().enumerate() {
                 let bp = format!("{dp}.bins[{i}]");
-                p.non_negative(&format!("{bp}.from_m_s"), b.from_m_s);
-                if p.finite(&format!("{bp}.to_m_s"), b.to_m_s) && b.to_m_s <= b.from_m_s {
+                p.within(
+                    &format!("{bp}.from_m_s"),
+                    b.from_m_s,
+                    &ranges::BIN_SPEED_M_S,
+                );
+                if p.within(&format!("{bp}.to_m_s"), b.to_m_s, &ranges::BIN_SPEED_M_S)
+                    && b.to_m_s <= b.from_m_s
+                {
                     p.push(
                         format!("{bp}.to_m_s"),
                         format!("must exceed from_m_s ({})", b.from_m_s),
                     );
                 }
-                p.non_negative(&format!("{bp}.hours_per_year"), b.hours_per_year);
+                p.within(
+                    &format!("{bp}.hours_per_year"),
+                    b.hours_per_year,
+                    &ranges::HOURS_PER_YEAR,
+                );
             }
             WindDistribution::Bins(bins.clone())
         }
@@ -426,18 +457,14 @@ fn default_k(path: &str, conductor: Option<&ConductorData>, p: &mut Resolver) ->
 }
 
 fn check_power_law_overrides(s: &SelfDampingSpec, path: &str, p: &mut Resolver) {
-    if let Some(k) = s.k {
-        p.positive(&join(path, "k"), k);
-    }
-    if let Some(l) = s.l {
-        p.positive(&join(path, "l"), l);
-    }
-    if let Some(m) = s.m {
-        p.positive(&join(path, "m"), m);
-    }
-    if let Some(n) = s.n {
-        p.non_negative(&join(path, "n"), n);
-    }
+    p.within_opt(&join(path, "k"), s.k, &ranges::SELF_DAMPING_K);
+    p.within_opt(&join(path, "l"), s.l, &ranges::SELF_DAMPING_EXPONENT);
+    p.within_opt(&join(path, "m"), s.m, &ranges::SELF_DAMPING_EXPONENT);
+    p.within_opt(
+        &join(path, "n"),
+        s.n,
+        &ranges::SELF_DAMPING_TENSION_EXPONENT,
+    );
 }
 
 /// Check and resolve the fatigue limit (`path`: `"limit"`).
@@ -505,10 +532,10 @@ fn limit_kind(
         );
         None
     } else if let Some(s) = l.strain_pp_ue {
-        p.positive(&f("strain_pp_ue"), s)
+        p.within(&f("strain_pp_ue"), s, &ranges::STRAIN_LIMIT_PP_UE)
             .then_some(LimitKind::StrainPpUe(s))
     } else if let Some(s) = l.stress_zp_pa {
-        p.positive(&f("stress_zp_pa"), s)
+        p.within(&f("stress_zp_pa"), s, &ranges::STRESS_LIMIT_ZP_PA)
             .then_some(LimitKind::StressZpPa(s))
     } else if let Some(EnduranceSource::Epri) = l.endurance {
         let layers = conductor.and_then(|c| c.aluminium_layers);
@@ -556,8 +583,8 @@ pub(crate) fn resolve_modes(
             .count_in(&join(path, "count"), n as u64, 1, MAX_MODE_COUNT as u64)
             .then_some(ModesRequest::Count(n)),
         Some(&ModesRequest::Band { from_hz, to_hz }) => {
-            let a = p.non_negative(&join(path, "from_hz"), from_hz);
-            let b = p.positive(&join(path, "to_hz"), to_hz);
+            let a = p.within(&join(path, "from_hz"), from_hz, &ranges::FREQUENCY_HZ);
+            let b = p.within(&join(path, "to_hz"), to_hz, &ranges::FREQUENCY_HZ);
             if a && b && from_hz >= to_hz {
                 p.push(
                     join(path, "to_hz"),
@@ -595,8 +622,12 @@ pub(crate) fn resolve_mesh(
         .messenger_elements
         .map_or(MESSENGER_ELEMENTS, |n| n as usize);
     p.count_in(&f("messenger_elements"), messenger_elements as u64, 1, 100);
-    p.positive_opt(&f("max_element_m"), m.max_element_m);
-    p.positive_opt(&f("top_frequency_hz"), m.top_frequency_hz);
+    p.within_opt(&f("max_element_m"), m.max_element_m, &ranges::MAX_ELEMENT_M);
+    p.within_opt(
+        &f("top_frequency_hz"),
+        m.top_frequency_hz,
+        &ranges::MESH_TOP_FREQUENCY_HZ,
+    );
     if m.elements_per_half_wave.is_none() || m.messenger_elements.is_none() {
         p.assume(format!(
             "{}: {elements_per_half_wave} elements per half wave at the top frequency, \

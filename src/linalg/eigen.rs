@@ -38,7 +38,15 @@
 //! Factorisation and solve sweeps over a narrow profile are bound by the
 //! latency of their recurrences, so the refinement advances four modes at
 //! once, one shift per lane, in a single sweep (an `LdlFactor` over `Lanes`).
+//!
+//! A caller that wants only the eigenvalues says so ([`SolveControl`]): the
+//! accepted vectors are then dropped as they are accepted, so a solve of m
+//! pairs on n unknowns holds O(n) memory instead of O(n·m) (a 0–2000 Hz band
+//! of a 372 m span is ~6 000 pairs on ~75 000 unknowns, 3.6 GB of vectors).
+//! The same control carries a cancel token, checked once per factorisation
+//! sweep, per isolation level and per block iteration.
 
+use super::cancel::{never, CancelToken};
 use super::skyline::{check_same_profile, LdlFactor, LinalgError, SkylineMatrix};
 use super::splitmix::SplitMix64;
 use super::Lanes;
@@ -54,7 +62,40 @@ use std::sync::{Mutex, OnceLock};
 #[derive(Debug, Clone)]
 pub struct EigenPair {
     pub lambda: f64,
+    /// Empty when the solve was asked for eigenvalues only ([`SolveControl::vectors`]).
     pub vector: Vec<f64>,
+}
+
+/// What a solve keeps and when it stops.
+#[derive(Debug, Clone, Copy)]
+pub struct SolveControl<'a> {
+    /// Keep every pair's vector; false: `EigenPair::vector` comes back empty
+    /// (the caller wants the eigenvalues only) and no vector outlives its
+    /// acceptance.
+    pub vectors: bool,
+    /// Checked once per factorisation sweep; set, the solve stops with
+    /// [`LinalgError::Cancelled`].
+    pub cancel: &'a CancelToken,
+}
+
+impl SolveControl<'static> {
+    /// Vectors kept, never cancelled.
+    pub fn full() -> Self {
+        SolveControl {
+            vectors: true,
+            cancel: never(),
+        }
+    }
+}
+
+impl SolveControl<'_> {
+    fn check(&self) -> Result<(), LinalgError> {
+        if self.cancel.is_cancelled() {
+            Err(LinalgError::Cancelled)
+        } else {
+            Ok(())
+        }
+    }
 }
 
 /// Modes refined together in one factorisation / solve sweep.
@@ -98,22 +139,35 @@ pub(crate) fn count_below(
     m: &SkylineMatrix<f64>,
     sigma: f64,
 ) -> Result<usize, LinalgError> {
-    let solver = Solver::new(k, m)?;
+    let solver = Solver::new(k, m, SolveControl::full())?;
     if !sigma.is_finite() {
         return Err(LinalgError::InvalidShift { sigma });
     }
     Ok(solver.count(sigma)?.1)
 }
 
-/// All eigenpairs with `lo <= lambda < hi`, ascending (as counted by Sturm
-/// sequences at `lo` and `hi`). An empty interval gives an empty list.
+/// [`eigenpairs_in_interval_with`], vectors kept, never cancelled (the tests' form).
+#[cfg(test)]
 pub(crate) fn eigenpairs_in_interval(
     k: &SkylineMatrix<f64>,
     m: &SkylineMatrix<f64>,
     lo: f64,
     hi: f64,
 ) -> Result<Vec<EigenPair>, LinalgError> {
-    let mut solver = Solver::new(k, m)?;
+    eigenpairs_in_interval_with(k, m, lo, hi, SolveControl::full())
+}
+
+/// All eigenpairs with `lo <= lambda < hi`, ascending (as counted by Sturm
+/// sequences at `lo` and `hi`), under `control` (vectors kept or not,
+/// cancel). An empty interval gives an empty list.
+pub(crate) fn eigenpairs_in_interval_with(
+    k: &SkylineMatrix<f64>,
+    m: &SkylineMatrix<f64>,
+    lo: f64,
+    hi: f64,
+    control: SolveControl,
+) -> Result<Vec<EigenPair>, LinalgError> {
+    let mut solver = Solver::new(k, m, control)?;
     if !(lo.is_finite() && hi.is_finite()) || lo > hi {
         return Err(LinalgError::InvalidInterval { lo, hi });
     }
@@ -140,7 +194,17 @@ pub fn lowest_eigenpairs(
     m: &SkylineMatrix<f64>,
     count: usize,
 ) -> Result<Vec<EigenPair>, LinalgError> {
-    let mut solver = Solver::new(k, m)?;
+    lowest_eigenpairs_with(k, m, count, SolveControl::full())
+}
+
+/// [`lowest_eigenpairs`] under `control` (vectors kept or not, cancel).
+pub fn lowest_eigenpairs_with(
+    k: &SkylineMatrix<f64>,
+    m: &SkylineMatrix<f64>,
+    count: usize,
+    control: SolveControl,
+) -> Result<Vec<EigenPair>, LinalgError> {
+    let mut solver = Solver::new(k, m, control)?;
     if count == 0 {
         return Ok(Vec::new());
     }
@@ -501,6 +565,7 @@ struct Solver<'a> {
     width_floor: f64,
     /// Eigenvalues with index >= limit are not wanted.
     limit: usize,
+    control: SolveControl<'a>,
 }
 
 fn take<W>(pool: &Mutex<Vec<W>>) -> Option<W> {
@@ -512,7 +577,11 @@ fn give<W>(pool: &Mutex<Vec<W>>, w: W) {
 }
 
 impl<'a> Solver<'a> {
-    fn new(k: &'a SkylineMatrix<f64>, m: &'a SkylineMatrix<f64>) -> Result<Self, LinalgError> {
+    fn new(
+        k: &'a SkylineMatrix<f64>,
+        m: &'a SkylineMatrix<f64>,
+        control: SolveControl<'a>,
+    ) -> Result<Self, LinalgError> {
         check_same_profile(k.first_rows(), m.first_rows())?;
         let n = k.n();
         let ksum: f64 = (0..n).map(|j| k.diag(j).abs()).sum();
@@ -533,6 +602,7 @@ impl<'a> Solver<'a> {
             typical,
             width_floor: 0.0,
             limit: usize::MAX,
+            control,
         })
     }
 
@@ -654,6 +724,7 @@ impl<'a> Solver<'a> {
         let mut c_hi;
         let mut steps = 0;
         loop {
+            self.control.check()?;
             (hi, c_hi) = self.count(hi)?;
             if c_hi >= count {
                 return Ok((hi, c_hi));
@@ -771,6 +842,7 @@ impl<'a> Solver<'a> {
         wanted: &Range<usize>,
     ) -> Result<(), LinalgError> {
         for &(a, b) in again {
+            self.control.check()?;
             let counted = self.count_lanes(&[a, b])?;
             let ((a, ca), (b, cb)) = (counted[0], counted[1]);
             if cb <= ca {
@@ -799,6 +871,7 @@ impl<'a> Solver<'a> {
         let mut clusters = Vec::new();
         let mut level = vec![root];
         while !level.is_empty() {
+            self.control.check()?;
             let mut splits: Vec<(Node, f64)> = Vec::new();
             for node in level.drain(..) {
                 if node.cb <= node.ca || node.ca >= self.limit {
@@ -861,6 +934,7 @@ impl<'a> Solver<'a> {
             let mut lanes: [Option<LaneJob>; LANES] = std::array::from_fn(|_| None);
             let (mut done, mut stalls) = (Vec::new(), Vec::new());
             loop {
+                self.control.check()?;
                 it.take_jobs(&mut lanes, jobs, next, start);
                 let Some((mut shifts, active)) = lane_shifts(&lanes) else {
                     break;
@@ -951,8 +1025,13 @@ impl<'a> Solver<'a> {
         // Confirm with the true residual (the estimate assumes exact solves).
         let eta = self.true_backward_error(it, l, rho);
         if settled && small_backward_error(eta) && inside(rho, job.a, job.b, estimate.tol.slack) {
-            let mut vector = it.x.clone();
-            fix_sign(&mut vector);
+            let vector = if self.control.vectors {
+                let mut vector = it.x.clone();
+                fix_sign(&mut vector);
+                vector
+            } else {
+                Vec::new()
+            };
             return Some(Step::Done(
                 job.index,
                 EigenPair {
@@ -1037,6 +1116,7 @@ impl<'a> Solver<'a> {
         let mut theta_prev = vec![f64::NAN; c];
         let mut best = f64::INFINITY;
         for iteration in 0..MAX_BLOCK_ITERATIONS {
+            self.control.check()?;
             let ritz = self.ritz_step(ws, &xs, (index + iteration * c) as u64);
             let mut done = true;
             let mut worst = 0.0f64;
@@ -1047,7 +1127,7 @@ impl<'a> Solver<'a> {
             }
             best = best.min(worst);
             if done {
-                return Ok(signed_pairs(ritz));
+                return Ok(signed_pairs(ritz, self.control.vectors));
             }
             (xs, theta_prev) = (ritz.xs, ritz.thetas);
         }
@@ -1135,13 +1215,18 @@ impl<'a> Solver<'a> {
 /// Pairs accepted by the lanes of one worker, and its stalls.
 type SinglesOut = (Vec<(usize, EigenPair)>, Vec<Stall>);
 
-/// The Ritz pairs as eigenpairs, each with its sign fixed.
-fn signed_pairs(ritz: Ritz) -> Vec<EigenPair> {
+/// The Ritz pairs as eigenpairs, each with its sign fixed (or without
+/// their vectors when `vectors` is false).
+fn signed_pairs(ritz: Ritz, vectors: bool) -> Vec<EigenPair> {
     ritz.xs
         .into_iter()
         .zip(ritz.thetas)
         .map(|(mut vector, lambda)| {
-            fix_sign(&mut vector);
+            if vectors {
+                fix_sign(&mut vector);
+            } else {
+                vector = Vec::new();
+            }
             EigenPair { lambda, vector }
         })
         .collect()
@@ -1731,5 +1816,53 @@ mod tests {
             eigenpairs_in_interval(&k, &m, 0.0, f64::INFINITY),
             Err(LinalgError::InvalidInterval { .. })
         ));
+    }
+
+    #[test]
+    fn eigenvalues_only_gives_the_same_values_and_no_vectors() {
+        let (k, m) = beam(
+            150,
+            0.5,
+            Some(Extra::Damper {
+                node: 47,
+                count: 5,
+                seed: 11,
+            }),
+        );
+        let full = eigenpairs_in_interval(&k, &m, 0.0, 1e5).unwrap();
+        let bare = SolveControl {
+            vectors: false,
+            cancel: never(),
+        };
+        let values = eigenpairs_in_interval_with(&k, &m, 0.0, 1e5, bare).unwrap();
+        assert!(full.len() > 20, "{} pairs", full.len());
+        assert_eq!(values.len(), full.len());
+        for (v, f) in values.iter().zip(&full) {
+            assert!(v.vector.is_empty());
+            assert_eq!(f.vector.len(), k.n());
+            assert!((v.lambda - f.lambda).abs() <= 1e-12 * f.lambda.abs());
+        }
+        let lowest = lowest_eigenpairs_with(&k, &m, 7, bare).unwrap();
+        assert_eq!(lowest.len(), 7);
+        assert!(lowest.iter().all(|p| p.vector.is_empty()));
+    }
+
+    #[test]
+    fn a_set_cancel_token_stops_both_solves() {
+        let (k, m) = beam(150, 0.5, None);
+        let token = CancelToken::new();
+        token.cancel();
+        let control = SolveControl {
+            vectors: true,
+            cancel: &token,
+        };
+        assert_eq!(
+            eigenpairs_in_interval_with(&k, &m, 0.0, 4e6, control).unwrap_err(),
+            LinalgError::Cancelled
+        );
+        assert_eq!(
+            lowest_eigenpairs_with(&k, &m, 5, control).unwrap_err(),
+            LinalgError::Cancelled
+        );
     }
 }

@@ -3,6 +3,7 @@
 //! generic over real and complex scalars, and an interval eigensolver built
 //! on Sturm counts. Dense nalgebra is used only for small blocks and tests.
 
+pub mod cancel;
 pub mod eigen;
 mod lanes;
 pub mod skyline;

@@ -40,6 +40,9 @@ pub enum LinalgError {
     /// Fewer finite eigenvalues than requested could be found.
     #[error("{requested} eigenvalues requested, only {found} finite ones found")]
     TooFewEigenvalues { requested: usize, found: usize },
+    /// The caller's cancel token was set (see [`super::cancel`]).
+    #[error("cancelled")]
+    Cancelled,
 }
 
 /// A matrix with profile `found` may meet one with profile `expected`: same

@@ -1,10 +1,9 @@
-//! Progress reporting and cancellation shared by every long computation: the
-//! CLI draws a progress bar from it, the service stores it in the job row and
-//! sets the token on `DELETE`. Cheap to clone; checking costs one atomic load.
+//! Progress reporting and cancellation of an optimisation: the CLI draws a
+//! progress bar from it, the service stores it in the job row and sets the
+//! token on `DELETE`. The token itself is [`crate::linalg::cancel`]'s, the
+//! one every long loop checks.
 
 use serde::{Deserialize, Serialize};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
 
 /// A snapshot of a running optimisation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -52,18 +51,5 @@ pub struct BestSoFar {
     pub worst_ratio: f64,
 }
 
-/// Set from outside to ask a computation to stop at its next check.
-#[derive(Debug, Clone, Default)]
-pub struct CancelToken(Arc<AtomicBool>);
-
-impl CancelToken {
-    pub fn new() -> Self {
-        Self::default()
-    }
-    pub fn cancel(&self) {
-        self.0.store(true, Ordering::SeqCst);
-    }
-    pub(crate) fn is_cancelled(&self) -> bool {
-        self.0.load(Ordering::SeqCst)
-    }
-}
+/// The cancel flag, shared with the physics' own long loops.
+pub use crate::linalg::cancel::CancelToken;

@@ -46,6 +46,14 @@ pub struct ServeArgs {
     /// then stay `running` in the database and are queued again at the next start.
     #[arg(long, default_value_t = 10.0)]
     pub shutdown_grace_s: f64,
+    /// Most memory one request's computation may hold at once, in MB, as
+    /// estimated before it runs (a synchronous request or a job; 422 above).
+    #[arg(long, default_value_t = crate::operations::Budget::DEFAULT_MEMORY_MB)]
+    pub max_request_memory_mb: u64,
+    /// Most work one synchronous request may need, in estimated seconds of
+    /// computation (422 above); by default the request time limit.
+    #[arg(long)]
+    pub max_request_work_s: Option<f64>,
 }
 
 /// `stockbridge healthcheck` arguments.
@@ -67,6 +75,9 @@ pub struct Limits {
     pub max_pending_requests: usize,
     pub job_timeout: Duration,
     pub max_dampers_per_end: usize,
+    pub max_request_memory_mb: u64,
+    /// Estimated seconds of work a synchronous request may need.
+    pub max_request_work_s: f64,
 }
 
 /// The resolved server configuration.
@@ -106,6 +117,14 @@ impl ServeArgs {
         if self.max_body_bytes == 0 {
             return Err("--max-body-bytes must be at least 1".into());
         }
+        if self.max_request_memory_mb == 0 {
+            return Err("--max-request-memory-mb must be at least 1".into());
+        }
+        let request_timeout = seconds("request-timeout-s", self.request_timeout_s)?;
+        let max_request_work_s = match self.max_request_work_s {
+            Some(s) => seconds("max-request-work-s", s)?.as_secs_f64(),
+            None => request_timeout.as_secs_f64(),
+        };
         let token = std::env::var(TOKEN_ENV).ok().filter(|t| !t.is_empty());
         Ok(Config {
             addr: self.addr,
@@ -114,10 +133,12 @@ impl ServeArgs {
             queue: self.queue,
             limits: Limits {
                 max_body_bytes: self.max_body_bytes,
-                request_timeout: seconds("request-timeout-s", self.request_timeout_s)?,
+                request_timeout,
                 max_pending_requests: self.max_pending_requests.unwrap_or(4 * cores).max(1),
                 job_timeout: seconds("job-timeout-s", self.job_timeout_s)?,
                 max_dampers_per_end: self.max_dampers_per_end,
+                max_request_memory_mb: self.max_request_memory_mb,
+                max_request_work_s,
             },
             token,
             shutdown_grace: seconds("shutdown-grace-s", self.shutdown_grace_s)?,

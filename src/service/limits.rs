@@ -7,18 +7,47 @@
 //! request as the operation prepared it ([`Prepare::damper_counts`]): a
 //! request the operation refuses is refused with the operation's own, more
 //! precise, message, and the search is checked with its resolved count.
+//!
+//! Every request's estimated cost ([`Prepare::cost`]) is then held against
+//! the operator's budget: its peak memory against `--max-request-memory-mb`
+//! (a synchronous request and a job alike) and a synchronous request's
+//! estimated work against `--max-request-work-s`, so what cannot be answered
+//! is refused at once with a 422 naming the field that drives the cost.
 
 use super::config::Limits;
 use super::problem::Problem;
 use crate::input::FieldError;
-use crate::operations::{DamperCounts, Prepare};
+use crate::operations::{Budget, Cost, DamperCounts, Prepare};
 
 /// Prepare a request and check it against the service's limits: the one
 /// validation path of the synchronous routes and of job submission.
 pub(crate) fn admit<P: Prepare>(body: &str, limits: &Limits) -> Result<P, Problem> {
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    admit_with_cost(body, limits, threads).map(|(prepared, _)| prepared)
+}
+
+/// [`admit`], with the estimated cost of computing the request on a pool of
+/// `threads`.
+pub(crate) fn admit_with_cost<P: Prepare>(
+    body: &str,
+    limits: &Limits,
+    threads: usize,
+) -> Result<(P, Cost), Problem> {
     let prepared = P::from_json(body)?;
     check_dampers_per_end(&prepared.damper_counts(), limits.max_dampers_per_end)?;
-    Ok(prepared)
+    let cost = prepared.cost(threads)?;
+    budget(limits).check(&cost)?;
+    Ok((prepared, cost))
+}
+
+/// The operator's budget of one request.
+pub(crate) fn budget(limits: &Limits) -> Budget {
+    Budget {
+        memory_mb: limits.max_request_memory_mb as f64,
+        work_s: Some(limits.max_request_work_s),
+        memory_limit: "--max-request-memory-mb",
+        work_limit: "--max-request-work-s",
+    }
 }
 
 /// 422 if the case places, or the search asks for, more than `max_per_end`

@@ -8,7 +8,6 @@
 use super::compute::Compute;
 use super::config::Limits;
 use super::jobs;
-use super::limits::admit;
 use super::metrics::{self, Metrics, Snapshot};
 use super::problem::Problem;
 use super::worker::{store_call, Jobs};
@@ -125,13 +124,10 @@ impl FromRequest<AppState> for Body {
 }
 
 async fn modes(State(state): State<AppState>, Body(body): Body) -> Result<Response, Problem> {
-    let limits = state.limits.clone();
     let answer = state
         .compute
-        .run(move || -> Result<_, Problem> {
-            Ok(admit::<PreparedModes>(&body, &limits)?.compute()?)
-        })
-        .await??;
+        .run_request(body, state.limits.clone(), PreparedModes::compute_with)
+        .await?;
     Ok(Json(answer).into_response())
 }
 
@@ -220,17 +216,18 @@ async fn response(
     let text = wants_text(&headers, &uri)?;
     let svg = !text && wants_svg(&headers, &uri)?;
     let plot = chosen_plot(&uri)?;
-    let limits = state.limits.clone();
     let wanted = ResponseOutputs {
         strain_svg: svg && plot == ResponsePlot::Strain,
         envelope_svg: svg && plot == ResponsePlot::Envelope,
     };
     let run = state
         .compute
-        .run(move || -> Result<_, Problem> {
-            Ok(admit::<PreparedResponse>(&body, &limits)?.compute(wanted)?)
-        })
-        .await??;
+        .run_request(
+            body,
+            state.limits.clone(),
+            move |prepared: PreparedResponse, cancel| prepared.compute_with(wanted, cancel),
+        )
+        .await?;
     if text {
         return Ok(text_response(operations::text::response_text(run.answer())));
     }
@@ -277,8 +274,8 @@ async fn impedance(
     let svg = wants_svg(&headers, &uri)?;
     let answer = state
         .compute
-        .run(move || PreparedImpedance::from_json(&body)?.compute())
-        .await??;
+        .run_request(body, state.limits.clone(), PreparedImpedance::compute_with)
+        .await?;
     if svg {
         let picture = operations::impedance_svg(&answer);
         Ok(svg_response(picture))
@@ -326,7 +323,7 @@ async fn metrics_text(State(state): State<AppState>) -> Response {
         queue_capacity: state.jobs.queue_capacity(),
         busy_workers: state.jobs.busy_workers(),
         workers: state.jobs.workers(),
-        computations_in_flight: state.compute.in_flight(state.limits.max_pending_requests),
+        computations_in_flight: state.compute.in_flight(),
     };
     (
         [(
