@@ -161,11 +161,18 @@ impl Resolver {
             return false;
         }
         if range.contains(v) {
-            true
-        } else {
-            self.push(path, format!("must be {range}, got {}", shown(v)));
-            false
+            return true;
         }
+        let v_shown = shown(v);
+        let reason = if range.min > 0.0 && v <= 0.0 {
+            format!("must be positive ({range}), got {v_shown}")
+        } else if range.min >= 0.0 && v < 0.0 {
+            format!("must not be negative ({range}), got {v_shown}")
+        } else {
+            format!("must be {range}, got {v_shown}")
+        };
+        self.push(path, reason);
+        false
     }
 
     /// An optional value that must be in `range` when given.

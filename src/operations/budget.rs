@@ -55,12 +55,15 @@ const COMPLEX_BYTES: f64 = 16.0;
 /// Bytes per unknown of the vectors one solver thread sweeps with (four
 /// lanes of right-hand side, solution and M·y, and a few plain vectors).
 const SWEEP_BYTES_PER_DOF: f64 = 160.0;
+/// Bytes per unknown of a model's bookkeeping: node positions, the DOF
+/// map, each element's DOF list while the profile is found.
+const MODEL_BYTES_PER_DOF: f64 = 64.0;
 /// Bytes a found mode costs besides its shape (its entry, its answer row).
 const MODE_BYTES: f64 = 256.0;
 /// Bytes of one response row (a frequency or a mode: clamps, dampers, powers).
 const ROW_BYTES: f64 = 2048.0;
 /// Bytes of one impedance point, answer and JSON.
-const IMPEDANCE_POINT_BYTES: f64 = 256.0;
+const IMPEDANCE_POINT_BYTES: f64 = 64.0;
 /// What every request holds besides its model: the request, the case, the
 /// answer's text.
 const BASE_BYTES: f64 = 4.0 * 1024.0 * 1024.0;
@@ -68,20 +71,24 @@ const BASE_BYTES: f64 = 4.0 * 1024.0 * 1024.0;
 /// Factorisation-equivalents (W each) an undamped mode costs: its share of
 /// the Sturm counts that isolate it and of the inverse-iteration sweeps
 /// (four modes a sweep) that refine it.
-pub const EIGEN_WORK_PER_MODE: f64 = 6.0;
+pub const EIGEN_WORK_PER_MODE: f64 = 20.0;
 /// Factorisation-equivalents a damped mode costs: complex shift-invert
 /// iterations, four real factorisations each.
-pub const DAMPED_WORK_PER_MODE: f64 = 24.0;
+pub const DAMPED_WORK_PER_MODE: f64 = 34.0;
 /// Shape iterations a harmonic balance start is budgeted for (complex, four
-/// real factorisations each); its limit is 80, it settles in 10–30.
-pub const HARMONIC_ITERATIONS: f64 = 30.0;
+/// real factorisations each): its limit, which also covers the work besides
+/// the factorisations of those that settle sooner.
+pub const HARMONIC_ITERATIONS: f64 = 80.0;
+/// Undamped modes a harmonic balance start solves to find its start mode
+/// (its interval is widened while it holds no span mode).
+const HARMONIC_START_MODES: f64 = 8.0;
 /// W-units (multiply-adds of a factorisation) one core does per second.
 pub const WORK_UNITS_PER_S: f64 = 4.0e8;
 /// Seconds of fixed work per frequency of the judge besides its solves
 /// (the wave balance along the span).
-const JUDGE_SECONDS_PER_FREQUENCY: f64 = 2.0e-4;
+const JUDGE_SECONDS_PER_FREQUENCY: f64 = 5.0e-5;
 /// Seconds per impedance point (a dense condensation of the damper).
-const IMPEDANCE_SECONDS_PER_POINT: f64 = 2.0e-5;
+const IMPEDANCE_SECONDS_PER_POINT: f64 = 1.0e-4;
 
 /// What one request will cost.
 #[derive(Debug, Clone, PartialEq)]
@@ -178,9 +185,10 @@ fn matrix_bytes(size: &SystemSize, bytes: f64) -> f64 {
     size.profile_entries as f64 * bytes + 3.0 * size.dofs as f64 * REAL_BYTES
 }
 
-/// The assembled system: stiffness, mass, conductor mass and stiffness, loss.
+/// The assembled system: stiffness, mass, conductor mass and stiffness,
+/// loss; and its bookkeeping (mesh, DOF map, the profile while assembling).
 fn system_bytes(size: &SystemSize) -> f64 {
-    5.0 * matrix_bytes(size, REAL_BYTES)
+    5.0 * matrix_bytes(size, REAL_BYTES) + MODEL_BYTES_PER_DOF * size.dofs as f64
 }
 
 /// An undamped eigen-solve of `modes` modes: the solver's factors and
@@ -366,10 +374,10 @@ fn harmonic_run(
     let kept = system_bytes(&size) + n * COMPLEX_BYTES + ROW_BYTES;
     let working = 2.0 * matrix_bytes(&size, COMPLEX_BYTES)
         + 2.0 * matrix_bytes(&size, REAL_BYTES)
-        + eigen_bytes(&size, 4.0, true, 1)
+        + eigen_bytes(&size, HARMONIC_START_MODES, true, 1)
         + 8.0 * n * COMPLEX_BYTES;
     let concurrent = g.min(threads as f64);
-    let start_work = 4.0 * EIGEN_WORK_PER_MODE * size.factor_work;
+    let start_work = HARMONIC_START_MODES * EIGEN_WORK_PER_MODE * size.factor_work;
     let iterations = HARMONIC_ITERATIONS * 4.0 * size.factor_work;
     Ok(Run {
         memory_bytes: judged.memory_bytes + g * kept + concurrent * working,
@@ -453,4 +461,178 @@ pub(crate) fn optimisation_cost(problem: &Problem, threads: usize) -> Result<Cos
         drivers: format!("{threads} designs judged at once by {drivers}"),
         advice: "ask for a narrower wind band or a coarser mesh",
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fem::assembly::assemble;
+    use crate::operations::{
+        Prepare, PreparedImpedance, PreparedModes, PreparedResponse, ResponseOutputs,
+    };
+    use serde_json::json;
+    use std::alloc::{GlobalAlloc, Layout, System};
+    use std::cell::Cell;
+    use std::sync::atomic::{AtomicIsize, Ordering};
+    use std::sync::Mutex;
+
+    /// Heap bytes allocated, and their peak, by the threads that opted in
+    /// (the one thread of a measuring pool): what a computation really holds.
+    struct Counting;
+
+    static CURRENT: AtomicIsize = AtomicIsize::new(0);
+    static PEAK: AtomicIsize = AtomicIsize::new(0);
+    static MEASURING: Mutex<()> = Mutex::new(());
+    thread_local!(static COUNTED: Cell<bool> = const { Cell::new(false) });
+
+    fn counted() -> bool {
+        COUNTED.try_with(Cell::get).unwrap_or(false)
+    }
+
+    fn grow(bytes: isize) {
+        let now = CURRENT.fetch_add(bytes, Ordering::Relaxed) + bytes;
+        PEAK.fetch_max(now, Ordering::Relaxed);
+    }
+
+    unsafe impl GlobalAlloc for Counting {
+        unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+            if counted() {
+                grow(layout.size() as isize);
+            }
+            System.alloc(layout)
+        }
+        unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+            if counted() {
+                CURRENT.fetch_sub(layout.size() as isize, Ordering::Relaxed);
+            }
+            System.dealloc(ptr, layout)
+        }
+        unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+            if counted() {
+                grow(new_size as isize - layout.size() as isize);
+            }
+            System.realloc(ptr, layout, new_size)
+        }
+    }
+
+    #[global_allocator]
+    static ALLOCATOR: Counting = Counting;
+
+    /// The peak heap bytes `work` holds, run on a pool of one thread.
+    fn peak_bytes<T: Send>(work: impl FnOnce() -> T + Send) -> (T, f64) {
+        let _one_at_a_time = MEASURING.lock().unwrap_or_else(|e| e.into_inner());
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .start_handler(|_| COUNTED.with(|c| c.set(true)))
+            .build()
+            .unwrap();
+        let out = pool.install(|| {
+            let base = CURRENT.load(Ordering::Relaxed);
+            PEAK.store(base, Ordering::Relaxed);
+            let out = work();
+            (out, (PEAK.load(Ordering::Relaxed) - base) as f64)
+        });
+        drop(pool);
+        out
+    }
+
+    fn span_case(length_m: f64, extra: serde_json::Value) -> String {
+        let mut case = json!({
+            "conductor": "acsr-240-40",
+            "span": {"length_m": length_m, "tension": {"rts_percent": 20}},
+            "dampers": [
+                {"damper": "thesis-4r", "end": "A", "distance_m": 1.1},
+                {"damper": "thesis-4r", "end": "B", "distance_m": 1.1}
+            ]
+        });
+        for (k, v) in extra.as_object().unwrap() {
+            case[k] = v.clone();
+        }
+        case.to_string()
+    }
+
+    /// Unless `actual` is at most `estimate` and at least a third of it,
+    /// a line saying so.
+    fn outside_factor(what: &str, estimate: f64, actual: f64) -> Option<String> {
+        let line = format!(
+            "{what}: estimated {:.2} MB, held {:.2} MB",
+            estimate / MB,
+            actual / MB
+        );
+        eprintln!("{line}");
+        (!(actual <= estimate && estimate <= 3.0 * actual)).then_some(line)
+    }
+
+    #[test]
+    fn the_size_told_before_assembly_is_the_assembled_size() {
+        let case = crate::input::load_case(&span_case(120.0, json!({}))).unwrap();
+        let spec = MeshSpec::for_frequency(60.0);
+        let mesh = build_mesh(&case.span, &spec).unwrap();
+        let told = system_size(&case.span, &mesh, case.span.supports.map(Some)).unwrap();
+        let built = assemble(&case.span, &mesh).unwrap();
+        assert_eq!(told.dofs, built.dofs.count);
+        assert_eq!(told.profile_entries, built.stiffness.nnz());
+        assert!(told.factor_work >= told.profile_entries as f64);
+    }
+
+    #[test]
+    fn the_memory_estimate_bounds_what_a_computation_holds_within_a_factor_of_three() {
+        let mut misses = Vec::new();
+        let modes = [
+            ("modes 0-60 Hz", json!({"modes": {"from_hz": 0, "to_hz": 60}})),
+            ("modes count 150", json!({"modes": {"count": 150}})),
+        ];
+        for (what, extra) in modes {
+            let prepared = PreparedModes::from_json(&span_case(372.0, extra)).unwrap();
+            let estimate = prepared.cost(1).unwrap().memory_bytes - BASE_BYTES;
+            let (out, held) = peak_bytes(|| prepared.compute().unwrap());
+            assert!(out.modes.len() > 100, "{what}: {} modes", out.modes.len());
+            misses.extend(outside_factor(what, estimate, held));
+        }
+        let wind = json!({"speed_m_s": [1, 7]});
+        let responses = [
+            ("travelling wave", json!({"wind": wind})),
+            ("travelling wave, 2000 frequencies", json!({"wind": wind, "response": {"points": 2000}})),
+            ("modal", json!({"wind": wind, "response": {"model": "modal"}})),
+            ("harmonic balance", json!({"wind": wind, "response": {"model": "harmonic_balance"}})),
+        ];
+        for (what, extra) in responses {
+            let prepared = PreparedResponse::from_json(&span_case(372.0, extra)).unwrap();
+            let estimate = prepared.cost(1).unwrap().memory_bytes - BASE_BYTES;
+            let (_, held) =
+                peak_bytes(|| prepared.compute(ResponseOutputs::default()).unwrap());
+            misses.extend(outside_factor(what, estimate, held));
+        }
+        let request = json!({"damper": "thesis-4r", "from_hz": 5, "to_hz": 100, "points": 5000});
+        let prepared = PreparedImpedance::from_json(&request.to_string()).unwrap();
+        let estimate = prepared.cost(1).unwrap().memory_bytes - BASE_BYTES;
+        let (_, held) = peak_bytes(|| prepared.compute().unwrap());
+        misses.extend(outside_factor("impedance, 5000 points", estimate, held));
+        assert!(misses.is_empty(), "{}", misses.join("\n"));
+    }
+
+    #[test]
+    #[ignore = "calibration: prints the work estimates"]
+    fn print_work_estimates() {
+        let cases = [
+            ("modes 0-100", json!({"modes": {"from_hz": 0, "to_hz": 100}}), true),
+            ("modes 0-300", json!({"modes": {"from_hz": 0, "to_hz": 300}}), true),
+            ("modes count 2000", json!({"modes": {"count": 2000}}), true),
+            ("modes 0-2000", json!({"modes": {"from_hz": 0, "to_hz": 2000}}), true),
+            ("resp travelling", json!({}), false),
+            ("resp travelling 2000", json!({"response": {"points": 2000}}), false),
+            ("resp modal", json!({"response": {"model": "modal"}}), false),
+            ("resp modal 1-15", json!({"wind": {"speed_m_s": [1, 15]}, "response": {"model": "modal"}}), false),
+            ("resp harmonic", json!({"response": {"model": "harmonic_balance"}}), false),
+        ];
+        for (what, extra, modes) in cases {
+            let text = span_case(372.0, extra);
+            let cost = if modes {
+                PreparedModes::from_json(&text).unwrap().cost(2).unwrap()
+            } else {
+                PreparedResponse::from_json(&text).unwrap().cost(2).unwrap()
+            };
+            eprintln!("{what:30} {:8.3} s {:8.1} MB  {}", cost.work_s.unwrap(), cost.memory_mb(), cost.drivers);
+        }
+    }
 }

@@ -589,7 +589,7 @@ fn span_length_checks() {
     assert_error(
         &errors_with(|v| v["span"]["length_m"] = json!(1e9)),
         "span.length_m",
-        "must not exceed",
+        "must be between 1 and 100000 m, got 1e9",
     );
     for l in [json!(0), json!(-372)] {
         assert_error(
@@ -723,9 +723,9 @@ fn outer_arm_reaching_past_the_suspension_clamp() {
 #[test]
 fn inner_arm_reaching_past_the_far_end() {
     let mut v = minimal();
-    v["span"]["length_m"] = json!(0.5);
+    v["span"]["length_m"] = json!(1.0);
     v["dampers"] =
-        json!([{"damper": "thesis-4r", "end": "A", "distance_m": 0.4, "outer_arm": "right"}]);
+        json!([{"damper": "thesis-4r", "end": "A", "distance_m": 0.85, "outer_arm": "right"}]);
     assert_error(&errors_of(&v), "dampers[0].distance_m", "far end");
 }
 
@@ -834,13 +834,17 @@ fn damper_needs_two_distinct_arms() {
 
 #[test]
 fn wind_checks() {
-    for speeds in [json!([7, 1]), json!([0, 7]), json!([3, 3]), json!([-1, 7])] {
+    for speeds in [json!([7, 1]), json!([3, 3])] {
         let e = errors_with(|v| v["wind"]["speed_m_s"] = speeds);
-        assert_error(&e, "wind.speed_m_s", "0 < lo < hi");
+        assert_error(&e, "wind.speed_m_s", "lo < hi");
+    }
+    for speeds in [json!([0, 7]), json!([-1, 7]), json!([1, 80])] {
+        let e = errors_with(|v| v["wind"]["speed_m_s"] = speeds);
+        assert_error(&e, "wind.speed_m_s", "between 0.1 and 50 m/s");
     }
     for st in [json!(0), json!(1), json!(1.5), json!(-0.2)] {
         let e = errors_with(|v| v["wind"]["strouhal"] = st);
-        assert_error(&e, "wind.strouhal", "(0, 1)");
+        assert_error(&e, "wind.strouhal", "between 0.05 and 0.5");
     }
     let e = errors_with(|v| v["wind"]["turbulence_intensity"] = json!(-0.1));
     assert_error(&e, "wind.turbulence_intensity", "[0, 1)");
@@ -1000,8 +1004,8 @@ fn every_problem_is_reported_at_once() {
         ("dampers[0].damper", "unknown damper id"),
         ("dampers[1].distance_m", "positive"),
         ("dampers[1].outer_arm", "no arm \"middle\""),
-        ("wind.speed_m_s", "0 < lo < hi"),
-        ("wind.strouhal", "(0, 1)"),
+        ("wind.speed_m_s", "lo < hi"),
+        ("wind.strouhal", "between 0.05 and 0.5"),
         ("wind.power_curve", "unknown wind power curve"),
         ("self_damping.n", "give a value"),
         ("limit.strain_pp_ue", "positive"),
@@ -1018,7 +1022,7 @@ fn invalid_error_serializes_as_path_and_reason() {
     let text = serde_json::to_value(&e).unwrap();
     assert_eq!(
         text,
-        json!([{"path": "span.length_m", "reason": "must be positive, got -1"}])
+        json!([{"path": "span.length_m", "reason": "must be positive (between 1 and 100000 m), got -1"}])
     );
 }
 
