@@ -1289,3 +1289,89 @@ impl DesignBars {
         )
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::linalg::cancel::CancelToken;
+    use std::time::{Duration, Instant};
+
+    fn case(extra: serde_json::Value) -> String {
+        let mut case = serde_json::json!({
+            "conductor": "acsr-240-40",
+            "span": {"length_m": 372, "tension": {"rts_percent": 20}},
+            "dampers": [
+                {"damper": "thesis-4r", "end": "A", "distance_m": 1.1},
+                {"damper": "thesis-4r", "end": "B", "distance_m": 1.1}
+            ]
+        });
+        for (k, v) in extra.as_object().unwrap() {
+            case[k] = v.clone();
+        }
+        case.to_string()
+    }
+
+    /// Runs `work` with a token set `after` it starts: it must stop with
+    /// `Cancelled` (so it was still running then) within `within` of the cancel.
+    fn stops_mid_flight<T: std::fmt::Debug>(
+        what: &str,
+        after: Duration,
+        within: Duration,
+        work: impl FnOnce(&CancelToken) -> Result<T, OperationError>,
+    ) {
+        let token = CancelToken::new();
+        let setter = token.clone();
+        let started = Instant::now();
+        let canceller = std::thread::spawn(move || {
+            std::thread::sleep(after);
+            setter.cancel();
+        });
+        let outcome = work(&token);
+        let took = started.elapsed();
+        canceller.join().unwrap();
+        assert!(
+            matches!(outcome, Err(OperationError::Cancelled)),
+            "{what}: {outcome:?} after {took:?}"
+        );
+        assert!(took < after + within, "{what}: stopped only after {took:?}");
+    }
+
+    #[test]
+    fn a_cancel_stops_every_computation_mid_flight() {
+        let quick = Duration::from_millis(60);
+        let within = Duration::from_millis(600);
+        let modes = PreparedModes::from_json(&case(
+            serde_json::json!({"modes": {"from_hz": 0, "to_hz": 150}}),
+        ))
+        .unwrap();
+        stops_mid_flight("modes 0-150 Hz", quick, within, |c| modes.compute_with(c));
+        let counted =
+            PreparedModes::from_json(&case(serde_json::json!({"modes": {"count": 900}}))).unwrap();
+        stops_mid_flight("900 modes", quick, within, |c| counted.compute_with(c));
+        let wind = serde_json::json!({"speed_m_s": [1, 15]});
+        for (what, response) in [
+            ("modal", serde_json::json!({"model": "modal"})),
+            ("travelling wave", serde_json::json!({"points": 5000})),
+        ] {
+            let prepared = PreparedResponse::from_json(&case(
+                serde_json::json!({"wind": wind, "response": response}),
+            ))
+            .unwrap();
+            stops_mid_flight(what, Duration::from_millis(30), within, |c| {
+                prepared.compute_with(ResponseOutputs::default(), c)
+            });
+        }
+        let harmonic = PreparedResponse::from_json(&case(serde_json::json!({
+            "wind": wind, "response": {"model": "harmonic_balance", "points": 16, "governing": 20}
+        })))
+        .unwrap();
+        stops_mid_flight("harmonic balance", quick, within, |c| {
+            harmonic.compute_with(ResponseOutputs::default(), c)
+        });
+        let sweep = serde_json::json!({"damper": "thesis-4r", "from_hz": 5, "to_hz": 100, "points": 10000});
+        let impedance = PreparedImpedance::from_json(&sweep.to_string()).unwrap();
+        stops_mid_flight("impedance", Duration::from_millis(30), within, |c| {
+            impedance.compute_with(c)
+        });
+    }
+}
