@@ -674,18 +674,33 @@ impl PreparedResponse {
             return Err(OperationError::Cancelled);
         }
         let mut solutions = Vec::new();
+        let mut failures = Vec::new();
         for (start_hz, outcome) in outcomes {
             match outcome {
                 Ok(s) => solutions.push(s),
-                Err(e) => assumptions.push(format!(
-                    "harmonic balance from the judge's {start_hz:.2} Hz found no self-consistent state ({e}); that frequency is not reported"
-                )),
+                Err(e) => failures.push((start_hz, e)),
             }
         }
         if solutions.is_empty() {
-            return Err(compute(ResponseError::Fem(FemError::Invalid(
-                "the harmonic balance settled at none of the judge's governing frequencies".into(),
-            ))));
+            // Not a defect: the case has no self-consistent state there (nothing
+            // vibrates at the judge's frequencies, or no lightly damped span mode).
+            return Err(OperationError::Input(InputError::Invalid(vec![FieldError::new(
+                "response.model",
+                format!(
+                    "the harmonic balance found no self-consistent state at any of the judge's \
+                     governing frequencies ({}): ask for the travelling-wave or the modal model",
+                    failures
+                        .iter()
+                        .map(|(f, e)| format!("{f:.2} Hz: {e}"))
+                        .collect::<Vec<_>>()
+                        .join("; ")
+                ),
+            )])));
+        }
+        for (start_hz, e) in failures {
+            assumptions.push(format!(
+                "harmonic balance from the judge's {start_hz:.2} Hz found no self-consistent state ({e}); that frequency is not reported"
+            ));
         }
         assumptions.push(format!(
             "harmonic balance: the self-consistent distributed model ({} convention) at {} of the judge's governing frequencies ({}), judge's worst ratio {:.4}",

@@ -1,7 +1,9 @@
 //! The input layer and the operations behind it: validation with field
 //! paths, the impedance request, and property tests that no input makes
-//! parsing or an operation panic. One test binary for the group.
+//! parsing or an operation panic, nor any extreme number a computation fail.
+//! One test binary for the group.
 
+mod extreme_numbers;
 mod input_impedance;
 mod input_proptest;
 mod input_validation;
