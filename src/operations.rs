@@ -660,7 +660,6 @@ impl PreparedResponse {
         assumptions: &mut Vec<String>,
         cancel: &CancelToken,
     ) -> Result<ModelResponse, OperationError> {
-        let compute = |e: ResponseError| OperationError::from_compute(e, "wind.speed_m_s");
         let outcomes = harmonic::at_governing_frequencies_with(
             span,
             &self.settings,
@@ -684,9 +683,10 @@ impl PreparedResponse {
         if solutions.is_empty() {
             // Not a defect: the case has no self-consistent state there (nothing
             // vibrates at the judge's frequencies, or no lightly damped span mode).
-            return Err(OperationError::Input(InputError::Invalid(vec![FieldError::new(
-                "response.model",
-                format!(
+            return Err(OperationError::Input(InputError::Invalid(vec![
+                FieldError::new(
+                    "response.model",
+                    format!(
                     "the harmonic balance found no self-consistent state at any of the judge's \
                      governing frequencies ({}): ask for the travelling-wave or the modal model",
                     failures
@@ -695,7 +695,8 @@ impl PreparedResponse {
                         .collect::<Vec<_>>()
                         .join("; ")
                 ),
-            )])));
+                ),
+            ])));
         }
         for (start_hz, e) in failures {
             assumptions.push(format!(
@@ -1383,7 +1384,8 @@ mod tests {
         stops_mid_flight("harmonic balance", quick, within, |c| {
             harmonic.compute_with(ResponseOutputs::default(), c)
         });
-        let sweep = serde_json::json!({"damper": "thesis-4r", "from_hz": 5, "to_hz": 100, "points": 10000});
+        let sweep =
+            serde_json::json!({"damper": "thesis-4r", "from_hz": 5, "to_hz": 100, "points": 10000});
         let impedance = PreparedImpedance::from_json(&sweep.to_string()).unwrap();
         stops_mid_flight("impedance", Duration::from_millis(30), within, |c| {
             impedance.compute_with(c)

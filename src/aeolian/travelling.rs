@@ -530,7 +530,7 @@ pub struct Judgement {
 /// modal model answers the others. Told without building the end models,
 /// so that a request's cost is known before it runs.
 pub fn uses_travelling_waves(span: &Span, mesh: &MeshSpec) -> Result<bool, FemError> {
-    if !(span.tension_n > 0.0) {
+    if span.tension_n.is_nan() || span.tension_n <= 0.0 {
         return Ok(false);
     }
     let top = mesh.top_frequency_hz;

@@ -147,7 +147,10 @@ pub fn system_size(
         .chain(dofs.damper.iter().map(|local| free(local)))
         .collect();
     let first_row = profile_from_elements(dofs.count, coupled.iter().map(Vec::as_slice));
-    let heights = first_row.iter().enumerate().map(|(j, &f)| (j + 1 - f) as f64);
+    let heights = first_row
+        .iter()
+        .enumerate()
+        .map(|(j, &f)| (j + 1 - f) as f64);
     Ok(SystemSize {
         dofs: dofs.count,
         profile_entries: first_row.iter().enumerate().map(|(j, &f)| j + 1 - f).sum(),

@@ -43,7 +43,11 @@ fn check_conductor(c: &ConductorData, path: &str, p: &mut Resolver) -> bool {
     let f = |name: &str| join(path, name);
     p.within(&f("mass_kg_m"), c.mass_kg_m, &ranges::CONDUCTOR_MASS_KG_M);
     let ei_min_ok = p.within(&f("ei_min_nm2"), c.ei_min_nm2, &ranges::CONDUCTOR_EI_NM2);
-    p.within_opt(&f("diameter_m"), c.diameter_m, &ranges::CONDUCTOR_DIAMETER_M);
+    p.within_opt(
+        &f("diameter_m"),
+        c.diameter_m,
+        &ranges::CONDUCTOR_DIAMETER_M,
+    );
     p.within_opt(&f("rts_n"), c.rts_n, &ranges::CONDUCTOR_RTS_N);
     if let Some(ei_max) = c.ei_max_nm2 {
         if p.within(&f("ei_max_nm2"), ei_max, &ranges::CONDUCTOR_EI_NM2)

@@ -119,10 +119,7 @@ mod tests {
 
     #[test]
     fn a_range_reads_with_its_unit_and_numbers_in_exponent_form_when_extreme() {
-        assert_eq!(
-            CONDUCTOR_MASS_KG_M.to_string(),
-            "between 0.01 and 100 kg/m"
-        );
+        assert_eq!(CONDUCTOR_MASS_KG_M.to_string(), "between 0.01 and 100 kg/m");
         assert_eq!(LOSS_FACTOR.to_string(), "between 0 and 1");
         assert_eq!(shown(1e-300), "1e-300");
         assert_eq!(shown(1e300), "1e300");

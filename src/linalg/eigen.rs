@@ -42,7 +42,7 @@
 //! A caller that wants only the eigenvalues says so ([`SolveControl`]): the
 //! accepted vectors are then dropped as they are accepted, so a solve of m
 //! pairs on n unknowns holds O(n) memory instead of O(n·m) (a 0–2000 Hz band
-//! of a 372 m span is ~6 000 pairs on ~75 000 unknowns, 3.6 GB of vectors).
+//! of a 372 m span is 6 069 pairs on 121 392 unknowns, 5.9 GB of vectors).
 //! The same control carries a cancel token, checked once per factorisation
 //! sweep, per isolation level and per block iteration.
 

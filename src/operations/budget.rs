@@ -6,7 +6,7 @@
 //! request to [`Budget::default`].
 //!
 //! Why: one small, valid request (`modes` 0–2000 Hz on a 372 m span) used to
-//! keep ~6 000 mode shapes of ~75 000 unknowns (5.9 GB) for ~130 s.
+//! keep 6 069 mode shapes of 121 392 unknowns (5.9 GB) for ~130 s.
 //!
 //! The estimate counts the model exactly without building it: the mesh (a
 //! list of node positions) and the DOF numbering give n unknowns, the
@@ -27,13 +27,16 @@
 //!   the judge, one complex factorisation of each end model; per governing
 //!   frequency of the harmonic balance, [`HARMONIC_ITERATIONS`] complex
 //!   factorisations of the span. Seconds are W-units over
-//!   [`WORK_UNITS_PER_S`], measured on the 2-core build machine; the work
-//!   is spread over T threads.
+//!   [`WORK_UNITS_PER_S`] spread over T threads, the constants fitted on the
+//!   2-core build machine (modes 0–300 Hz: 15.5 s measured, 15.8 s
+//!   estimated; 2 000 modes: 29.0 s, 29.3 s; damped modes to 15 m/s: 8.0 s,
+//!   8.4 s; the judge's 2 000 frequencies: 0.11 s, 0.17 s).
 //!
 //! The mode count of a band is the tensioned beam's, L·k₁(f_top)/π, plus
 //! every damper's own unknowns (each can add at most one mode); a count
 //! request meshes as `fem::modes::starting_spec` does. The unit tests hold
-//! the estimate against the sizes of the structures actually built.
+//! the memory estimate against the heap a computation really holds (a
+//! counting allocator): never below it, at most three times it.
 
 use super::OperationError;
 use crate::aeolian::settings::AeolianSettings;
@@ -100,7 +103,7 @@ pub struct Cost {
     pub work_s: Option<f64>,
     /// The request field that drives the cost, named in a refusal.
     pub field: &'static str,
-    /// What the cost comes from, in words ("6 089 modes on 74 802 unknowns").
+    /// What the cost comes from, in words ("6069 modes on 121392 unknowns").
     pub drivers: String,
     /// How to ask for less.
     pub advice: &'static str,
@@ -156,7 +159,10 @@ impl Budget {
             return Ok(());
         }
         Err(OperationError::Input(InputError::Invalid(vec![
-            FieldError::new(cost.field, format!("{}: {}", reasons.join("; "), cost.advice)),
+            FieldError::new(
+                cost.field,
+                format!("{}: {}", reasons.join("; "), cost.advice),
+            ),
         ])))
     }
 }
@@ -446,7 +452,10 @@ pub(crate) fn optimisation_cost(problem: &Problem, threads: usize) -> Result<Cos
             scenario.grid_hz.len(),
             1,
         )?;
-        if worst.as_ref().is_none_or(|w| run.memory_bytes > w.memory_bytes) {
+        if worst
+            .as_ref()
+            .is_none_or(|w| run.memory_bytes > w.memory_bytes)
+        {
             worst = Some(run);
         }
     }
@@ -579,7 +588,10 @@ mod tests {
     fn the_memory_estimate_bounds_what_a_computation_holds_within_a_factor_of_three() {
         let mut misses = Vec::new();
         let modes = [
-            ("modes 0-60 Hz", json!({"modes": {"from_hz": 0, "to_hz": 60}})),
+            (
+                "modes 0-60 Hz",
+                json!({"modes": {"from_hz": 0, "to_hz": 60}}),
+            ),
             ("modes count 150", json!({"modes": {"count": 150}})),
         ];
         for (what, extra) in modes {
@@ -592,15 +604,23 @@ mod tests {
         let wind = json!({"speed_m_s": [1, 7]});
         let responses = [
             ("travelling wave", json!({"wind": wind})),
-            ("travelling wave, 2000 frequencies", json!({"wind": wind, "response": {"points": 2000}})),
-            ("modal", json!({"wind": wind, "response": {"model": "modal"}})),
-            ("harmonic balance", json!({"wind": wind, "response": {"model": "harmonic_balance"}})),
+            (
+                "travelling wave, 2000 frequencies",
+                json!({"wind": wind, "response": {"points": 2000}}),
+            ),
+            (
+                "modal",
+                json!({"wind": wind, "response": {"model": "modal"}}),
+            ),
+            (
+                "harmonic balance",
+                json!({"wind": wind, "response": {"model": "harmonic_balance"}}),
+            ),
         ];
         for (what, extra) in responses {
             let prepared = PreparedResponse::from_json(&span_case(372.0, extra)).unwrap();
             let estimate = prepared.cost(1).unwrap().memory_bytes - BASE_BYTES;
-            let (_, held) =
-                peak_bytes(|| prepared.compute(ResponseOutputs::default()).unwrap());
+            let (_, held) = peak_bytes(|| prepared.compute(ResponseOutputs::default()).unwrap());
             misses.extend(outside_factor(what, estimate, held));
         }
         let request = json!({"damper": "thesis-4r", "from_hz": 5, "to_hz": 100, "points": 5000});
@@ -611,28 +631,73 @@ mod tests {
         assert!(misses.is_empty(), "{}", misses.join("\n"));
     }
 
+    fn modes_work_s(modes: serde_json::Value) -> f64 {
+        let text = span_case(372.0, json!({ "modes": modes }));
+        let cost = PreparedModes::from_json(&text).unwrap().cost(2).unwrap();
+        cost.work_s.unwrap()
+    }
+
     #[test]
-    #[ignore = "calibration: prints the work estimates"]
-    fn print_work_estimates() {
-        let cases = [
-            ("modes 0-100", json!({"modes": {"from_hz": 0, "to_hz": 100}}), true),
-            ("modes 0-300", json!({"modes": {"from_hz": 0, "to_hz": 300}}), true),
-            ("modes count 2000", json!({"modes": {"count": 2000}}), true),
-            ("modes 0-2000", json!({"modes": {"from_hz": 0, "to_hz": 2000}}), true),
-            ("resp travelling", json!({}), false),
-            ("resp travelling 2000", json!({"response": {"points": 2000}}), false),
-            ("resp modal", json!({"response": {"model": "modal"}}), false),
-            ("resp modal 1-15", json!({"wind": {"speed_m_s": [1, 15]}, "response": {"model": "modal"}}), false),
-            ("resp harmonic", json!({"response": {"model": "harmonic_balance"}}), false),
-        ];
-        for (what, extra, modes) in cases {
-            let text = span_case(372.0, extra);
-            let cost = if modes {
-                PreparedModes::from_json(&text).unwrap().cost(2).unwrap()
-            } else {
-                PreparedResponse::from_json(&text).unwrap().cost(2).unwrap()
-            };
-            eprintln!("{what:30} {:8.3} s {:8.1} MB  {}", cost.work_s.unwrap(), cost.memory_mb(), cost.drivers);
+    fn the_work_estimate_grows_as_modes_times_unknowns() {
+        // Twice the band: about twice the modes on twice the unknowns.
+        let ratio = modes_work_s(json!({"from_hz": 0, "to_hz": 200}))
+            / modes_work_s(json!({"from_hz": 0, "to_hz": 100}));
+        assert!((3.0..5.0).contains(&ratio), "ratio {ratio}");
+        let ratio = modes_work_s(json!({"count": 1000})) / modes_work_s(json!({"count": 500}));
+        assert!((3.0..5.0).contains(&ratio), "ratio {ratio}");
+    }
+
+    #[test]
+    fn the_issue_band_is_estimated_past_the_default_time_limit_and_the_examples_well_under() {
+        // Measured on the 2-core build machine: ~130 s for 0-2000 Hz, 1.6 s for 0-100 Hz.
+        assert!(modes_work_s(json!({"from_hz": 0, "to_hz": 2000})) > 60.0);
+        assert!(modes_work_s(json!({"count": 9000})) > 60.0);
+        let hundred = modes_work_s(json!({"from_hz": 0, "to_hz": 100}));
+        assert!((0.5..5.0).contains(&hundred), "{hundred} s");
+        for example in [
+            "examples/acsr-240-40-372m.json",
+            "api/examples/response.json",
+        ] {
+            let text = std::fs::read_to_string(example).unwrap();
+            let cost = PreparedResponse::from_json(&text).unwrap().cost(2).unwrap();
+            assert!(cost.work_s.unwrap() < 1.0, "{example}: {cost:?}");
+            assert!(cost.memory_mb() < 64.0, "{example}: {cost:?}");
         }
+    }
+
+    #[test]
+    fn a_refusal_names_the_field_the_estimate_and_each_limit_passed() {
+        let cost = Cost {
+            memory_bytes: 900.0 * MB,
+            work_s: Some(45.0),
+            field: "modes.to_hz",
+            drivers: "6000 modes on 75000 unknowns".to_string(),
+            advice: "ask for less",
+        };
+        let budget = Budget {
+            memory_mb: 512.0,
+            work_s: Some(30.0),
+            memory_limit: "--max-request-memory-mb",
+            work_limit: "--max-request-work-s",
+        };
+        let Err(OperationError::Input(InputError::Invalid(errors))) = budget.check(&cost) else {
+            panic!("not refused");
+        };
+        assert_eq!(errors.len(), 1);
+        assert_eq!(errors[0].path, "modes.to_hz");
+        for words in [
+            "6000 modes on 75000 unknowns would hold about 900 MB",
+            "limit of 512 MB per request (--max-request-memory-mb)",
+            "about 45 s of computation, above the limit of 30 s per request (--max-request-work-s)",
+            "ask for less",
+        ] {
+            assert!(errors[0].reason.contains(words), "{}", errors[0].reason);
+        }
+        let within = Budget {
+            memory_mb: 1024.0,
+            work_s: None,
+            ..budget
+        };
+        assert!(within.check(&cost).is_ok());
     }
 }

@@ -157,9 +157,11 @@ impl Compute {
         let cancel = CancelToken::new();
         let _cancel_on_drop = CancelOnDrop(cancel.clone());
         let threads = self.threads;
-        let prepared = self.light.spawn(self.light.admit()?, cancel.clone(), move |_| {
-            admit_with_cost::<P>(&body, &limits, threads)
-        });
+        let prepared = self
+            .light
+            .spawn(self.light.admit()?, cancel.clone(), move |_| {
+                admit_with_cost::<P>(&body, &limits, threads)
+            });
         let (prepared, cost) = self.wait(prepared, deadline).await?;
         let lane = if is_heavy(&cost) {
             &self.heavy

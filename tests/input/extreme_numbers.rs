@@ -142,9 +142,7 @@ fn outcome<P: Prepare>(
         Ok(p) => p,
         Err(e) => return refused(e),
     };
-    let checked = prepared
-        .cost(2)
-        .and_then(|cost| test_budget().check(&cost));
+    let checked = prepared.cost(2).and_then(|cost| test_budget().check(&cost));
     if let Err(e) = checked {
         return refused(e);
     }
@@ -174,7 +172,10 @@ fn response_outcome(text: &str) -> Result<Vec<String>, String> {
 fn impedance_outcome(text: &str) -> Result<Vec<String>, String> {
     outcome::<PreparedImpedance>(text, |p| {
         let out = p.compute()?;
-        assert!(out.points.iter().all(|q| q.impedance_ns_m.magnitude.is_finite()));
+        assert!(out
+            .points
+            .iter()
+            .all(|q| q.impedance_ns_m.magnitude.is_finite()));
         Ok(())
     })
 }
@@ -204,7 +205,9 @@ fn extreme() -> impl Strategy<Value = f64> {
 }
 
 fn set(value: &mut Value, pointer: &str, v: f64) {
-    *value.pointer_mut(pointer).unwrap_or_else(|| panic!("no {pointer}")) = json!(v);
+    *value
+        .pointer_mut(pointer)
+        .unwrap_or_else(|| panic!("no {pointer}")) = json!(v);
 }
 
 /// A refusal names the field changed, or one that depends on it.
@@ -228,7 +231,10 @@ fn the_full_case_computes_with_every_model() {
         Ok(vec![])
     );
     for pointer in CASE_FIELDS {
-        assert!(case.pointer(pointer).is_some_and(Value::is_number), "{pointer}");
+        assert!(
+            case.pointer(pointer).is_some_and(Value::is_number),
+            "{pointer}"
+        );
     }
 }
 
@@ -260,12 +266,18 @@ fn every_field_at_every_extreme_is_computed_or_refused_at_a_field() {
             let mut case = full_case();
             set(&mut case, pointer, v);
             let modes = modes_outcome(&case.to_string());
-            if !modes.as_ref().is_ok_and(|p| p.is_empty() || names_a_field(p)) {
+            if !modes
+                .as_ref()
+                .is_ok_and(|p| p.is_empty() || names_a_field(p))
+            {
                 failures.push(format!("modes, {pointer} = {v:e}: {modes:?}"));
             }
             for model in ["travelling_wave", "modal", "harmonic_balance"] {
                 let response = response_outcome(&with_model(case.clone(), model));
-                if !response.as_ref().is_ok_and(|p| p.is_empty() || names_a_field(p)) {
+                if !response
+                    .as_ref()
+                    .is_ok_and(|p| p.is_empty() || names_a_field(p))
+                {
                     failures.push(format!("{model}, {pointer} = {v:e}: {response:?}"));
                 }
             }
@@ -276,7 +288,10 @@ fn every_field_at_every_extreme_is_computed_or_refused_at_a_field() {
             let mut request = impedance_request();
             set(&mut request, pointer, v);
             let impedance = impedance_outcome(&request.to_string());
-            if !impedance.as_ref().is_ok_and(|p| p.is_empty() || names_a_field(p)) {
+            if !impedance
+                .as_ref()
+                .is_ok_and(|p| p.is_empty() || names_a_field(p))
+            {
                 failures.push(format!("impedance, {pointer} = {v:e}: {impedance:?}"));
             }
         }
@@ -363,12 +378,18 @@ fn issue_11_inputs() -> Vec<(&'static str, &'static str, Value, &'static str)> {
             "a conductor of 1e-300 kg/m and EI 1e300",
             "modes",
             with(&|v| {
-                v["conductor"] = json!({"mass_kg_m": 1e-300, "ei_min_nm2": 1e300, "diameter_m": 0.0219})
+                v["conductor"] =
+                    json!({"mass_kg_m": 1e-300, "ei_min_nm2": 1e300, "diameter_m": 0.0219})
             }),
             "conductor.mass_kg_m",
         ),
         ("an arm of EI 1e-300, modes", "modes", arm_ei(1e-300), arm),
-        ("an arm of EI 1e300, fast response", "response", arm_ei(1e300), arm),
+        (
+            "an arm of EI 1e300, fast response",
+            "response",
+            arm_ei(1e300),
+            arm,
+        ),
         ("an arm of EI 1e300, full response", "response", full, arm),
     ]
 }
@@ -386,5 +407,8 @@ fn the_seven_inputs_of_issue_11_are_refused_at_their_field() {
     }
     let (_, _, conductor, _) = &issue_11_inputs()[3];
     let paths = modes_outcome(&conductor.to_string()).unwrap();
-    assert!(paths.iter().any(|p| p == "conductor.ei_min_nm2"), "{paths:?}");
+    assert!(
+        paths.iter().any(|p| p == "conductor.ei_min_nm2"),
+        "{paths:?}"
+    );
 }

@@ -1,11 +1,12 @@
 //! The HTTP service against a real `stockbridge serve` process: the
-//! synchronous routes, bearer-token authentication, optimisation jobs, and
-//! the OpenAPI contract. `service_support` starts the servers and speaks
-//! HTTP to them. One test binary for the group.
+//! synchronous routes, bearer-token authentication, optimisation jobs, the
+//! request budget, and the OpenAPI contract. `service_support` starts the
+//! servers and speaks HTTP to them. One test binary for the group.
 
 mod service_support;
 
 mod service_api;
 mod service_auth;
+mod service_budget;
 mod service_jobs;
 mod service_openapi;
