@@ -11,7 +11,9 @@
 //! computation's inner parallelism stays inside the heavy pool, so it can
 //! never occupy the threads a cheap request needs, and the OS shares the
 //! cores between the two pools' threads. Under four heavy requests on two
-//! cores a cheap one waits for its share of the CPU, not for them.
+//! cores a cheap one waits for its share of the CPU, not for them. The
+//! heavy lane admits half as many computations as the light one, each
+//! within the memory budget, which bounds what the service holds at once.
 //!
 //! Every computation carries a cancel token. The time limit sets it (so
 //! does the client going away: the handler's future is dropped), and the
@@ -196,5 +198,29 @@ impl Compute {
                 5,
             )),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cost(memory_mb: f64, work_s: Option<f64>) -> Cost {
+        Cost {
+            memory_bytes: memory_mb * 1024.0 * 1024.0,
+            work_s,
+            field: "modes.to_hz",
+            drivers: String::new(),
+            advice: "",
+        }
+    }
+
+    #[test]
+    fn the_estimate_sends_long_or_large_computations_to_the_heavy_lane() {
+        assert!(!is_heavy(&cost(5.0, Some(0.01))));
+        assert!(is_heavy(&cost(5.0, Some(2.0))));
+        assert!(is_heavy(&cost(200.0, Some(0.01))));
+        // A job's cost has no work estimate: its memory decides.
+        assert!(!is_heavy(&cost(5.0, None)));
     }
 }

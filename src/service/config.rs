@@ -32,7 +32,8 @@ pub struct ServeArgs {
     /// Time limit of a synchronous request's computation in seconds (503 past it).
     #[arg(long, default_value_t = 30.0)]
     pub request_timeout_s: f64,
-    /// Synchronous computations admitted at once, running or waiting (503 above).
+    /// Synchronous computations admitted at once, running or waiting (503 above);
+    /// of them at most half heavy ones (by their estimated cost).
     #[arg(long)]
     pub max_pending_requests: Option<usize>,
     /// Time limit of one optimisation job in seconds (the job fails past it).
