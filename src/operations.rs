@@ -20,9 +20,10 @@
 //! against a [`Budget`] and pick where to run it; and every computation
 //! takes a cancel token (`compute_with`), checked by the physics' long loops.
 //!
-//! [`modes`], [`response`], [`optimise`] and [`impedance`] prepare, check the
-//! default budget and compute in one call. A finished optimisation job is drawn again from its
-//! stored request and result by [`stored_optimisation_svg`].
+//! [`modes`], [`response`] and [`impedance`] prepare, hold the request to
+//! [`Budget::default`] and compute in one call; [`optimise`] prepares and
+//! runs. A finished optimisation job is drawn again from its stored request
+//! and result by [`stored_optimisation_svg`].
 //!
 //! Every picture carries a caption naming its case (conductor, span,
 //! tension, dampers, limit), built here by one function from the resolved

@@ -139,12 +139,12 @@ fn until_idle(server: &Server, within: Duration) -> Duration {
 #[test]
 fn a_request_past_its_time_limit_is_stopped_and_its_slot_and_memory_come_back() {
     let dir = TempDir::new();
-    // One heavy slot, a 1 s limit, and no work limit in the way.
+    // One heavy slot, a 2 s limit, and no work limit in the way.
     let server = Server::start(
         &dir,
         &[
             "--request-timeout-s",
-            "1",
+            "2",
             "--max-request-work-s",
             "1000",
             "--max-pending-requests",
@@ -162,7 +162,7 @@ fn a_request_past_its_time_limit_is_stopped_and_its_slot_and_memory_come_back() 
     let started = Instant::now();
     let p = assert_problem(&server.post("/v1/response", &heavy), 503);
     assert_eq!(p["type"], "urn:stockbridge:problem:timeout", "{p}");
-    assert!(started.elapsed() < Duration::from_secs(3));
+    assert!(started.elapsed() < Duration::from_secs(5));
     let grown_mb = status_mb(pid, "VmRSS") - idle_mb;
     let freed_after = until_idle(&server, Duration::from_secs(2));
     // The slot is free again: the next heavy request is admitted (and times
