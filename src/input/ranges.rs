@@ -83,7 +83,9 @@ pub(crate) const CLAMP_HEIGHT_M: Range = Range::new(0.0, 1.0, "m");
 pub(crate) const CLAMP_MASS_KG: Range = Range::new(0.0, 100.0, "kg");
 pub(crate) const ROTARY_INERTIA_KG_M2: Range = Range::new(0.0, 10.0, "kg·m²");
 pub(crate) const ARM_LENGTH_M: Range = Range::new(0.01, 2.0, "m");
-pub(crate) const ARM_EI_NM2: Range = Range::new(0.01, 1e4, "N·m²");
+/// A messenger's bending stiffness, down to a vanishing damper's (the
+/// catalogue's scaled by 1e-5, docs/physics.md §9.10).
+pub(crate) const ARM_EI_NM2: Range = Range::new(1e-6, 1e4, "N·m²");
 pub(crate) const ARM_MASS_KG_M: Range = Range::new(0.0, 50.0, "kg/m");
 pub(crate) const LOSS_FACTOR: Range = Range::new(0.0, 1.0, "");
 pub(crate) const COUNTERWEIGHT_KG: Range = Range::new(0.0, 100.0, "kg");

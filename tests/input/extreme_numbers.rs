@@ -240,13 +240,14 @@ fn the_full_case_computes_with_every_model() {
 
 /// The extremes every field is set to in turn, and values at the edges of
 /// the input layer's ranges.
-const EXTREMES: [f64; 15] = [
+const EXTREMES: [f64; 16] = [
     0.0,
     -1.0,
     5e-324,
     1e-300,
     1e-150,
     1e-20,
+    1e-6,
     1e-3,
     0.01,
     50.0,
