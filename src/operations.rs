@@ -15,9 +15,15 @@
 //! - [`PreparedOptimisation`] → [`OptimiseOutput`] (and [`optimisation_svg`]);
 //! - [`PreparedImpedance`] → [`ImpedanceOutput`] (and [`impedance_svg`]).
 //!
-//! [`modes`], [`response`], [`optimise`] and [`impedance`] prepare and
-//! compute in one call. A finished optimisation job is drawn again from its
-//! stored request and result by [`stored_optimisation_svg`].
+//! Every prepared request also tells what it will cost before it runs
+//! ([`Prepare::cost`], estimated in [`budget`]), so an interface can hold it
+//! against a [`Budget`] and pick where to run it; and every computation
+//! takes a cancel token (`compute_with`), checked by the physics' long loops.
+//!
+//! [`modes`], [`response`] and [`impedance`] prepare, hold the request to
+//! [`Budget::default`] and compute in one call; [`optimise`] prepares and
+//! runs. A finished optimisation job is drawn again from its stored request
+//! and result by [`stored_optimisation_svg`].
 //!
 //! Every picture carries a caption naming its case (conductor, span,
 //! tension, dampers, limit), built here by one function from the resolved
@@ -32,17 +38,19 @@
 
 use crate::aeolian::harmonic;
 use crate::aeolian::life::{fatigue_summary, FatigueSummary};
-use crate::aeolian::modal::{modal_response, worst_end_zones, worst_envelope};
+use crate::aeolian::modal::{modal_response_with, worst_end_zones, worst_envelope};
 use crate::aeolian::response::{EndZone, Envelope, ResonanceResult, SpanResponse, Worst};
 use crate::aeolian::settings::AeolianSettings;
-use crate::aeolian::travelling::{band_grid, judge, Judged, Judgement};
+use crate::aeolian::travelling::{band_grid, judge_with, Judged, Judgement};
 use crate::aeolian::ResponseError;
-use crate::fem::impedance::{frequency_grid, lab_impedance, ImpedancePoint};
+use crate::fem::impedance::{frequency_grid, lab_impedance_with, ImpedancePoint};
 use crate::fem::mesh::MeshSpec;
-use crate::fem::modes::{span_modes, ModeRange};
+use crate::fem::modes::{span_modes_with, ModeRange};
 use crate::fem::waves::loop_length_m;
 use crate::fem::FemError;
 use crate::input::{self, FieldError, InputError, ModesRequest, ResponseDetail, ResponseModel};
+use crate::linalg::cancel::never;
+use crate::linalg::eigen::SolveControl;
 use crate::model::standards::IMPEDANCE_MESSENGER_ELEMENTS;
 use crate::model::{End, Span, Support};
 use crate::optimise::control::{CancelToken, Progress};
@@ -51,8 +59,11 @@ use crate::optimise::{OptimisationResult, Problem};
 use crate::plot::{EndZonePlot, EnvelopePlot, Mark, MarkKind};
 use serde::{Deserialize, Serialize, Serializer};
 
+pub mod budget;
 mod summary;
 pub mod text;
+
+pub use budget::{Budget, Cost};
 
 pub use summary::{ClampAt, DamperSummary, ResponseSummary, SpanSummary, Verdict};
 
@@ -91,6 +102,7 @@ impl OperationError {
     /// error at `path`; anything else is a failed computation.
     fn from_compute(e: impl Into<ResponseError>, path: &str) -> Self {
         match e.into() {
+            e if e.is_cancelled() => OperationError::Cancelled,
             ResponseError::Fem(
                 e @ (FemError::MeshTooLarge { .. } | FemError::SingularDamper { .. }),
             ) => OperationError::Input(InputError::Invalid(vec![FieldError::new(
@@ -118,6 +130,10 @@ pub trait Prepare: Sized {
     fn from_json(text: &str) -> Result<Self, OperationError>;
     /// What the request asks of the model's size.
     fn damper_counts(&self) -> DamperCounts;
+    /// What computing it will cost on a pool of `threads`, told before
+    /// anything large is allocated ([`budget`]); a model too large to build
+    /// is refused here as the computation would refuse it.
+    fn cost(&self, threads: usize) -> Result<Cost, OperationError>;
 }
 
 // ---------------------------------------------------------------- modes
@@ -178,12 +194,28 @@ impl Prepare for PreparedModes {
             search_max_per_end: None,
         }
     }
+
+    fn cost(&self, threads: usize) -> Result<Cost, OperationError> {
+        budget::modes_cost(&self.span, self.range, &self.mesh, threads)
+            .map_err(|e| OperationError::from_compute(e, "modes"))
+    }
 }
 
 impl PreparedModes {
     /// Natural frequencies of the coupled span.
     pub fn compute(self) -> Result<ModesOutput, OperationError> {
-        let solution = span_modes(&self.span, self.range, &self.mesh)
+        self.compute_with(never())
+    }
+
+    /// [`compute`](Self::compute), stopped with [`OperationError::Cancelled`]
+    /// once `cancel` is set. The answer lists frequencies only, so no mode
+    /// shape is kept.
+    pub fn compute_with(self, cancel: &CancelToken) -> Result<ModesOutput, OperationError> {
+        let control = SolveControl {
+            vectors: false,
+            cancel,
+        };
+        let solution = span_modes_with(&self.span, self.range, &self.mesh, control)
             .map_err(|e| OperationError::from_compute(e, "modes"))?;
         let mut assumptions = self.assumptions;
         assumptions.push(format!(
@@ -214,9 +246,17 @@ impl PreparedModes {
     }
 }
 
-/// Natural frequencies of the coupled span: prepare, then compute.
+/// Natural frequencies of the coupled span: prepare, check the default
+/// budget, then compute.
 pub fn modes(case_json: &str) -> Result<ModesOutput, OperationError> {
-    PreparedModes::from_json(case_json)?.compute()
+    within_default_budget(PreparedModes::from_json(case_json)?)?.compute()
+}
+
+/// `prepared`, if its cost is within [`Budget::default`] on this machine's cores.
+fn within_default_budget<P: Prepare>(prepared: P) -> Result<P, OperationError> {
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    Budget::default().check(&prepared.cost(threads)?)?;
+    Ok(prepared)
 }
 
 // ---------------------------------------------------------------- impedance
@@ -251,10 +291,17 @@ impl PreparedImpedance {
 
     /// The laboratory impedance curve of the damper.
     pub fn compute(self) -> Result<ImpedanceOutput, OperationError> {
+        self.compute_with(never())
+    }
+
+    /// [`compute`](Self::compute), stopped with [`OperationError::Cancelled`]
+    /// once `cancel` is set.
+    pub fn compute_with(self, cancel: &CancelToken) -> Result<ImpedanceOutput, OperationError> {
         let request = self.request;
         let grid = frequency_grid(request.from_hz, request.to_hz, request.points);
-        let points = lab_impedance(&request.damper, &grid, IMPEDANCE_MESSENGER_ELEMENTS)
-            .map_err(|e| OperationError::from_compute(e, "damper"))?;
+        let points =
+            lab_impedance_with(&request.damper, &grid, IMPEDANCE_MESSENGER_ELEMENTS, cancel)
+                .map_err(|e| OperationError::from_compute(e, "damper"))?;
         Ok(ImpedanceOutput {
             damper: request.damper.id.clone(),
             points,
@@ -263,9 +310,24 @@ impl PreparedImpedance {
     }
 }
 
+impl Prepare for PreparedImpedance {
+    fn from_json(text: &str) -> Result<Self, OperationError> {
+        PreparedImpedance::from_json(text)
+    }
+
+    /// A damper on its own: no span, no damper on an end.
+    fn damper_counts(&self) -> DamperCounts {
+        DamperCounts::default()
+    }
+
+    fn cost(&self, _threads: usize) -> Result<Cost, OperationError> {
+        Ok(budget::impedance_cost(self.request.points))
+    }
+}
+
 /// Laboratory impedance curve of a damper from the HTTP request form.
 pub fn impedance(request_json: &str) -> Result<ImpedanceOutput, OperationError> {
-    PreparedImpedance::from_json(request_json)?.compute()
+    within_default_budget(PreparedImpedance::from_json(request_json)?)?.compute()
 }
 
 /// The impedance curve as an SVG plot (magnitude, phase, power at 0.1 m/s).
@@ -416,6 +478,19 @@ impl Prepare for PreparedResponse {
             search_max_per_end: None,
         }
     }
+
+    fn cost(&self, threads: usize) -> Result<Cost, OperationError> {
+        budget::response_cost(
+            &self.case.span,
+            &self.settings,
+            &self.mesh,
+            self.case.response_model,
+            self.case.response_points,
+            self.case.governing_frequencies,
+            threads,
+        )
+        .map_err(|e| OperationError::from_compute(e, "wind.speed_m_s"))
+    }
 }
 
 /// The response of one span with the case's model.
@@ -424,8 +499,9 @@ struct ModelResponse {
     /// The model that answered (the modal one for a span too short for two end models).
     answered_by: ResponseModel,
     dofs: usize,
-    /// What draws the envelope: the model that answered, with its solution.
-    shape: Judged,
+    /// What draws the envelope: the model that answered, with its solution
+    /// (None once dropped: the envelope is drawn).
+    shape: Option<Judged>,
 }
 
 /// The bare span's response, for the strain plot.
@@ -470,8 +546,26 @@ impl PreparedResponse {
     /// bare span only for the strain plot, the envelope from the model that
     /// answered.
     pub fn compute(self, wanted: ResponseOutputs) -> Result<ResponseRun, OperationError> {
+        self.compute_with(wanted, never())
+    }
+
+    /// [`compute`](Self::compute), stopped with [`OperationError::Cancelled`]
+    /// once `cancel` is set. The envelope is drawn before the bare span is
+    /// computed, and the damped span's solution dropped, so the strain plot
+    /// never holds two spans' modes at once.
+    pub fn compute_with(
+        self,
+        wanted: ResponseOutputs,
+        cancel: &CancelToken,
+    ) -> Result<ResponseRun, OperationError> {
         let mut assumptions = self.assumptions.clone();
-        let damped = self.model_response(&self.case.span, &mut assumptions)?;
+        let mut damped = self.model_response(&self.case.span, &mut assumptions, cancel)?;
+        let envelope = if wanted.envelope_svg {
+            Some(self.envelope(&damped)?)
+        } else {
+            None
+        };
+        damped.shape = None;
         let bare = if !wanted.strain_svg {
             BareSpan::NotAsked
         } else if self.case.span.dampers.is_empty() {
@@ -479,12 +573,10 @@ impl PreparedResponse {
         } else {
             let mut bare_span = self.case.span.clone();
             bare_span.dampers.clear();
-            BareSpan::Computed(self.model_response(&bare_span, &mut Vec::new())?.response)
-        };
-        let envelope = if wanted.envelope_svg {
-            Some(self.envelope(&damped)?)
-        } else {
-            None
+            BareSpan::Computed(
+                self.model_response(&bare_span, &mut Vec::new(), cancel)?
+                    .response,
+            )
         };
         let pictures = wanted.strain_svg || wanted.envelope_svg;
         Ok(ResponseRun {
@@ -506,23 +598,26 @@ impl PreparedResponse {
         &self,
         span: &Span,
         assumptions: &mut Vec<String>,
+        cancel: &CancelToken,
     ) -> Result<ModelResponse, OperationError> {
         let compute = |e: ResponseError| OperationError::from_compute(e, "wind.speed_m_s");
         let settings = &self.settings;
         let judged = match self.case.response_model {
             ResponseModel::TravellingWave => {
                 let grid = band_grid(settings, self.case.response_points);
-                judge(span, settings, &self.mesh, &grid, &self.numbers).map_err(compute)?
+                judge_with(span, settings, &self.mesh, &grid, &self.numbers, cancel)
+                    .map_err(compute)?
             }
             ResponseModel::HarmonicBalance => {
                 let grid = band_grid(settings, self.case.response_points);
-                let judged =
-                    judge(span, settings, &self.mesh, &grid, &self.numbers).map_err(compute)?;
-                return self.harmonic(span, judged, assumptions);
+                let judged = judge_with(span, settings, &self.mesh, &grid, &self.numbers, cancel)
+                    .map_err(compute)?;
+                return self.harmonic(span, judged, assumptions, cancel);
             }
             ResponseModel::Modal => {
                 let (response, modes) =
-                    modal_response(span, settings, &self.mesh, &self.numbers).map_err(compute)?;
+                    modal_response_with(span, settings, &self.mesh, &self.numbers, cancel)
+                        .map_err(compute)?;
                 Judgement {
                     response,
                     dofs: modes.dofs(),
@@ -552,7 +647,7 @@ impl PreparedResponse {
             response: judged.response,
             answered_by,
             dofs: judged.dofs,
-            shape: judged.by,
+            shape: Some(judged.by),
         })
     }
 
@@ -564,29 +659,50 @@ impl PreparedResponse {
         span: &Span,
         judged: Judgement,
         assumptions: &mut Vec<String>,
+        cancel: &CancelToken,
     ) -> Result<ModelResponse, OperationError> {
-        let compute = |e: ResponseError| OperationError::from_compute(e, "wind.speed_m_s");
-        let outcomes = harmonic::at_governing_frequencies(
+        let outcomes = harmonic::at_governing_frequencies_with(
             span,
             &self.settings,
             &self.mesh,
             &judged.response,
             self.case.governing_frequencies,
             &self.numbers,
+            cancel,
         );
+        if cancel.is_cancelled() {
+            return Err(OperationError::Cancelled);
+        }
         let mut solutions = Vec::new();
+        let mut failures = Vec::new();
         for (start_hz, outcome) in outcomes {
             match outcome {
                 Ok(s) => solutions.push(s),
-                Err(e) => assumptions.push(format!(
-                    "harmonic balance from the judge's {start_hz:.2} Hz found no self-consistent state ({e}); that frequency is not reported"
-                )),
+                Err(e) => failures.push((start_hz, e)),
             }
         }
         if solutions.is_empty() {
-            return Err(compute(ResponseError::Fem(FemError::Invalid(
-                "the harmonic balance settled at none of the judge's governing frequencies".into(),
-            ))));
+            // Not a defect: the case has no self-consistent state there (nothing
+            // vibrates at the judge's frequencies, or no lightly damped span mode).
+            return Err(OperationError::Input(InputError::Invalid(vec![
+                FieldError::new(
+                    "response.model",
+                    format!(
+                    "the harmonic balance found no self-consistent state at any of the judge's \
+                     governing frequencies ({}): ask for the travelling-wave or the modal model",
+                    failures
+                        .iter()
+                        .map(|(f, e)| format!("{f:.2} Hz: {e}"))
+                        .collect::<Vec<_>>()
+                        .join("; ")
+                ),
+                ),
+            ])));
+        }
+        for (start_hz, e) in failures {
+            assumptions.push(format!(
+                "harmonic balance from the judge's {start_hz:.2} Hz found no self-consistent state ({e}); that frequency is not reported"
+            ));
         }
         assumptions.push(format!(
             "harmonic balance: the self-consistent distributed model ({} convention) at {} of the judge's governing frequencies ({}), judge's worst ratio {:.4}",
@@ -612,7 +728,7 @@ impl PreparedResponse {
             response: SpanResponse::new(solutions.into_iter().map(|s| s.result).collect()),
             answered_by: ResponseModel::HarmonicBalance,
             dofs,
-            shape: judged.by,
+            shape: Some(judged.by),
         })
     }
 
@@ -623,7 +739,10 @@ impl PreparedResponse {
     fn envelope(&self, damped: &ModelResponse) -> Result<Option<EnvelopeData>, OperationError> {
         let compute = |e: ResponseError| OperationError::from_compute(e, "wind.speed_m_s");
         let span = &self.case.span;
-        let (envelope, zones) = match &damped.shape {
+        let Some(shape) = &damped.shape else {
+            return Ok(None);
+        };
+        let (envelope, zones) = match shape {
             Judged::Modal(modes) => {
                 let found =
                     worst_envelope(span, modes, &damped.response).map_err(|e| compute(e.into()))?;
@@ -965,9 +1084,11 @@ fn number(v: f64, decimals: usize) -> String {
     }
 }
 
-/// Aeolian response over the band: prepare, then compute the JSON answer.
+/// Aeolian response over the band: prepare, check the default budget, then
+/// compute the JSON answer.
 pub fn response(case_json: &str) -> Result<ResponseOutput, OperationError> {
-    let run = PreparedResponse::from_json(case_json)?.compute(ResponseOutputs::default())?;
+    let prepared = within_default_budget(PreparedResponse::from_json(case_json)?)?;
+    let run = prepared.compute(ResponseOutputs::default())?;
     Ok(run.into_answer())
 }
 
@@ -1018,6 +1139,12 @@ impl Prepare for PreparedOptimisation {
             per_end: self.per_end,
             search_max_per_end: Some(self.problem.spec.max_per_end),
         }
+    }
+
+    /// Its memory only: a job has its own time limit.
+    fn cost(&self, threads: usize) -> Result<Cost, OperationError> {
+        budget::optimisation_cost(&self.problem, threads)
+            .map_err(|e| OperationError::from_compute(e, "search"))
     }
 }
 
@@ -1177,5 +1304,92 @@ impl DesignBars {
             "Worst strain ratio over the band and the scenarios",
             caption,
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::linalg::cancel::CancelToken;
+    use std::time::{Duration, Instant};
+
+    fn case(extra: serde_json::Value) -> String {
+        let mut case = serde_json::json!({
+            "conductor": "acsr-240-40",
+            "span": {"length_m": 372, "tension": {"rts_percent": 20}},
+            "dampers": [
+                {"damper": "thesis-4r", "end": "A", "distance_m": 1.1},
+                {"damper": "thesis-4r", "end": "B", "distance_m": 1.1}
+            ]
+        });
+        for (k, v) in extra.as_object().unwrap() {
+            case[k] = v.clone();
+        }
+        case.to_string()
+    }
+
+    /// Runs `work` with a token set `after` it starts: it must stop with
+    /// `Cancelled` (so it was still running then) within `within` of the cancel.
+    fn stops_mid_flight<T: std::fmt::Debug>(
+        what: &str,
+        after: Duration,
+        within: Duration,
+        work: impl FnOnce(&CancelToken) -> Result<T, OperationError>,
+    ) {
+        let token = CancelToken::new();
+        let setter = token.clone();
+        let started = Instant::now();
+        let canceller = std::thread::spawn(move || {
+            std::thread::sleep(after);
+            setter.cancel();
+        });
+        let outcome = work(&token);
+        let took = started.elapsed();
+        canceller.join().unwrap();
+        assert!(
+            matches!(outcome, Err(OperationError::Cancelled)),
+            "{what}: {outcome:?} after {took:?}"
+        );
+        assert!(took < after + within, "{what}: stopped only after {took:?}");
+    }
+
+    #[test]
+    fn a_cancel_stops_every_computation_mid_flight() {
+        let quick = Duration::from_millis(60);
+        let within = Duration::from_millis(600);
+        let modes = PreparedModes::from_json(&case(
+            serde_json::json!({"modes": {"from_hz": 0, "to_hz": 150}}),
+        ))
+        .unwrap();
+        stops_mid_flight("modes 0-150 Hz", quick, within, |c| modes.compute_with(c));
+        let counted =
+            PreparedModes::from_json(&case(serde_json::json!({"modes": {"count": 900}}))).unwrap();
+        stops_mid_flight("900 modes", quick, within, |c| counted.compute_with(c));
+        let wind = serde_json::json!({"speed_m_s": [1, 15]});
+        for (what, response) in [
+            ("modal", serde_json::json!({"model": "modal"})),
+            ("travelling wave", serde_json::json!({"points": 5000})),
+        ] {
+            let prepared = PreparedResponse::from_json(&case(
+                serde_json::json!({"wind": wind, "response": response}),
+            ))
+            .unwrap();
+            stops_mid_flight(what, Duration::from_millis(30), within, |c| {
+                prepared.compute_with(ResponseOutputs::default(), c)
+            });
+        }
+        let harmonic = PreparedResponse::from_json(&case(serde_json::json!({
+            "wind": wind, "response": {"model": "harmonic_balance", "points": 16, "governing": 20}
+        })))
+        .unwrap();
+        stops_mid_flight("harmonic balance", quick, within, |c| {
+            harmonic.compute_with(ResponseOutputs::default(), c)
+        });
+        let sweep =
+            serde_json::json!({"damper": "thesis-4r", "from_hz": 5, "to_hz": 100, "points": 10000});
+        let impedance = PreparedImpedance::from_json(&sweep.to_string()).unwrap();
+        stops_mid_flight("impedance", Duration::from_millis(30), within, |c| {
+            impedance.compute_with(c)
+        });
     }
 }

@@ -6,6 +6,7 @@
 //! for checks that depend on an earlier one.
 
 use super::error::{FieldError, InputError, ROOT_PATH};
+use super::ranges::{shown, Range};
 
 #[derive(Debug, Default)]
 pub(crate) struct Resolver {
@@ -154,9 +155,29 @@ impl Resolver {
         }
     }
 
-    /// An optional value that must be positive when given.
-    pub(crate) fn positive_opt(&mut self, path: &str, v: Option<f64>) -> bool {
-        v.is_none_or(|v| self.positive(path, v))
+    /// v in `range` (finite), the range with its unit in the refusal.
+    pub(crate) fn within(&mut self, path: &str, v: f64, range: &Range) -> bool {
+        if !self.finite(path, v) {
+            return false;
+        }
+        if range.contains(v) {
+            return true;
+        }
+        let v_shown = shown(v);
+        let reason = if range.min > 0.0 && v <= 0.0 {
+            format!("must be positive ({range}), got {v_shown}")
+        } else if range.min >= 0.0 && v < 0.0 {
+            format!("must not be negative ({range}), got {v_shown}")
+        } else {
+            format!("must be {range}, got {v_shown}")
+        };
+        self.push(path, reason);
+        false
+    }
+
+    /// An optional value that must be in `range` when given.
+    pub(crate) fn within_opt(&mut self, path: &str, v: Option<f64>, range: &Range) -> bool {
+        v.is_none_or(|v| self.within(path, v, range))
     }
 }
 

@@ -32,7 +32,8 @@ pub struct ServeArgs {
     /// Time limit of a synchronous request's computation in seconds (503 past it).
     #[arg(long, default_value_t = 30.0)]
     pub request_timeout_s: f64,
-    /// Synchronous computations admitted at once, running or waiting (503 above).
+    /// Synchronous computations admitted at once, running or waiting (503 above);
+    /// of them at most half heavy ones (by their estimated cost).
     #[arg(long)]
     pub max_pending_requests: Option<usize>,
     /// Time limit of one optimisation job in seconds (the job fails past it).
@@ -74,6 +75,14 @@ pub struct ServeArgs {
     /// then deleted (fractions allowed); queued and running jobs are kept.
     #[arg(long, default_value_t = 30.0)]
     pub retention_days: f64,
+    /// Most memory one request's computation may hold at once, in MB, as
+    /// estimated before it runs (a synchronous request or a job; 422 above).
+    #[arg(long, default_value_t = crate::operations::Budget::DEFAULT_MEMORY_MB)]
+    pub max_request_memory_mb: u64,
+    /// Most work one synchronous request may need, in estimated seconds of
+    /// computation (422 above); by default the request time limit.
+    #[arg(long)]
+    pub max_request_work_s: Option<f64>,
 }
 
 /// How log lines are written on stderr.
@@ -103,6 +112,9 @@ pub struct Limits {
     pub job_timeout: Duration,
     pub max_dampers_per_end: usize,
     pub body_read_timeout: Duration,
+    pub max_request_memory_mb: u64,
+    /// Estimated seconds of work a synchronous request may need.
+    pub max_request_work_s: f64,
 }
 
 /// The resolved server configuration.
@@ -167,8 +179,15 @@ impl ServeArgs {
         if self.max_attempts == 0 {
             return Err("--max-attempts must be at least 1".into());
         }
-        let token = std::env::var(TOKEN_ENV).ok().filter(|t| !t.is_empty());
+        if self.max_request_memory_mb == 0 {
+            return Err("--max-request-memory-mb must be at least 1".into());
+        }
         let request_timeout = seconds("request-timeout-s", self.request_timeout_s)?;
+        let max_request_work_s = match self.max_request_work_s {
+            Some(s) => seconds("max-request-work-s", s)?.as_secs_f64(),
+            None => request_timeout.as_secs_f64(),
+        };
+        let token = std::env::var(TOKEN_ENV).ok().filter(|t| !t.is_empty());
         Ok(Config {
             addr: self.addr,
             db: self.db,
@@ -181,6 +200,8 @@ impl ServeArgs {
                 job_timeout: seconds("job-timeout-s", self.job_timeout_s)?,
                 max_dampers_per_end: self.max_dampers_per_end,
                 body_read_timeout: seconds("body-read-timeout-s", self.body_read_timeout_s)?,
+                max_request_memory_mb: self.max_request_memory_mb,
+                max_request_work_s,
             },
             token,
             shutdown_grace: seconds("shutdown-grace-s", self.shutdown_grace_s)?,

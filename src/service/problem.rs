@@ -80,7 +80,7 @@ impl Problem {
     pub fn invalid(mut errors: Vec<FieldError>) -> Self {
         let found = errors.len();
         let detail = format!(
-            "the request cannot describe a real span: {found} problem{}",
+            "the request cannot be computed as given (a value no real span has, or past a limit of this server): {found} problem{}",
             if found == 1 { "" } else { "s" }
         );
         errors.truncate(MAX_FIELD_ERRORS);
