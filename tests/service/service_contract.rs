@@ -587,6 +587,9 @@ fn limit_answers_match_the_contract() {
         "4000",
         "--request-timeout-s",
         "0.000001",
+        // The work budget defaults to the time limit; admit the work so the timer refuses it.
+        "--max-request-work-s",
+        "60",
     ];
     let server = Server::start(&dir, &args);
     let c = Contract::served_by(&server);
