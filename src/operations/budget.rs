@@ -148,8 +148,10 @@ impl Budget {
         }
         if let (Some(work_s), Some(limit_s)) = (cost.work_s, self.work_s) {
             if work_s > limit_s {
+                // Whole seconds, unless that would read "about 0 s" under a sub-second limit.
+                let digits = if work_s < 10.0 { 2 } else { 0 };
                 reasons.push(format!(
-                    "{} would take about {work_s:.0} s of computation, above the limit of \
+                    "{} would take about {work_s:.digits$} s of computation, above the limit of \
                      {limit_s} s per request ({})",
                     cost.drivers, self.work_limit
                 ));
