@@ -48,10 +48,31 @@ struct Lane {
     pool: rayon::ThreadPool,
     admitted: Arc<Semaphore>,
     capacity: usize,
+    /// Give freed heap back to the OS after each computation (the heavy lane).
+    trims: bool,
 }
 
+/// Return the heap's free pages to the OS. glibc keeps what a large
+/// computation freed in its per-thread arenas, so without this a stopped or
+/// finished heavy request would leave the process's RSS at its peak.
+#[cfg(all(target_os = "linux", target_env = "gnu"))]
+fn release_free_heap() {
+    // SAFETY: malloc_trim only walks glibc's own arenas.
+    unsafe {
+        libc::malloc_trim(0);
+    }
+}
+
+#[cfg(not(all(target_os = "linux", target_env = "gnu")))]
+fn release_free_heap() {}
+
 impl Lane {
-    fn new(name: &'static str, threads: usize, capacity: usize) -> Result<Self, String> {
+    fn new(
+        name: &'static str,
+        threads: usize,
+        capacity: usize,
+        trims: bool,
+    ) -> Result<Self, String> {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .thread_name(move |i| format!("{name}-{i}"))
@@ -61,6 +82,7 @@ impl Lane {
             pool,
             admitted: Arc::new(Semaphore::new(capacity)),
             capacity,
+            trims,
         })
     }
 
@@ -92,12 +114,16 @@ impl Lane {
         F: FnOnce(&CancelToken) -> Result<T, Problem> + Send + 'static,
     {
         let (tx, rx) = oneshot::channel();
+        let trims = self.trims;
         self.pool.spawn(move || {
             let outcome = if cancel.is_cancelled() {
                 Ok(Err(OperationError::Cancelled.into()))
             } else {
                 catch_unwind(AssertUnwindSafe(|| work(&cancel)))
             };
+            if trims {
+                release_free_heap();
+            }
             drop(permit);
             let _ = tx.send(outcome);
         });
@@ -128,8 +154,8 @@ impl Compute {
     /// least one).
     pub fn new(threads: usize, max_pending: usize, timeout: Duration) -> Result<Self, String> {
         Ok(Compute {
-            light: Lane::new("compute", threads, max_pending)?,
-            heavy: Lane::new("compute-heavy", threads, (max_pending / 2).max(1))?,
+            light: Lane::new("compute", threads, max_pending, false)?,
+            heavy: Lane::new("compute-heavy", threads, (max_pending / 2).max(1), true)?,
             timeout,
             threads,
         })

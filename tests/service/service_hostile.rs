@@ -352,14 +352,16 @@ fn a_locked_store_answers_in_our_words_and_logs_the_backend_text() {
         !detail.contains("database") && !detail.contains("locked"),
         "{detail}"
     );
-    assert!(
-        server
-            .log()
-            .iter()
-            .any(|l| l.contains("locked-1") && l.contains("database is locked")),
-        "{:?}",
-        server.log()
-    );
+    // The server's stderr is read by a thread: the line may trail the answer.
+    let deadline = Instant::now() + Duration::from_secs(5);
+    while !server
+        .log()
+        .iter()
+        .any(|l| l.contains("locked-1") && l.contains("database is locked"))
+    {
+        assert!(Instant::now() < deadline, "{:?}", server.log());
+        std::thread::sleep(Duration::from_millis(20));
+    }
 }
 
 #[test]

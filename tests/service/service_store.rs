@@ -274,14 +274,16 @@ fn readyz_is_503_when_the_database_is_damaged() {
         "{p}"
     );
     let id = p["request_id"].as_str().unwrap();
-    assert!(
-        server
-            .log()
-            .iter()
-            .any(|l| l.contains(id) && l.contains("malformed")),
-        "{:?}",
-        server.log()
-    );
+    // The server's stderr is read by a thread: the line may trail the answer.
+    let deadline = Instant::now() + Duration::from_secs(5);
+    while !server
+        .log()
+        .iter()
+        .any(|l| l.contains(id) && l.contains("malformed"))
+    {
+        assert!(Instant::now() < deadline, "{:?}", server.log());
+        std::thread::sleep(Duration::from_millis(20));
+    }
 }
 
 /// Issue 11 item 9: a server started on a damaged file used to start and
