@@ -9,23 +9,6 @@ use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-/// An optimisation heavy enough to be caught running (3 per end, 3 tensions).
-fn heavy_optimisation() -> String {
-    let mut v: Value = serde_json::from_str(&small_optimisation()).unwrap();
-    v["search"] = json!({
-        "max_per_end": 3,
-        "scenarios": {"tension_rts_percent": [15, 20, 25]},
-        "seed": 7
-    });
-    v.to_string()
-}
-
-fn submit(server: &Server, body: &str, headers: &[(&str, &str)]) -> Answer {
-    let mut h = vec![("content-type", "application/json")];
-    h.extend_from_slice(headers);
-    server.send("POST", "/v1/optimisations", &h, Some(body))
-}
-
 /// Submit, expect 202, give the job's path.
 fn submitted(server: &Server, body: &str) -> String {
     let a = submit(server, body, &[]);

@@ -327,6 +327,24 @@ pub fn small_optimisation() -> String {
     repo_file("api/examples/optimisation.json")
 }
 
+/// An optimisation heavy enough to be caught running (3 per end, 3 tensions).
+pub fn heavy_optimisation() -> String {
+    let mut v: Value = serde_json::from_str(&small_optimisation()).unwrap();
+    v["search"] = json!({
+        "max_per_end": 3,
+        "scenarios": {"tension_rts_percent": [15, 20, 25]},
+        "seed": 7
+    });
+    v.to_string()
+}
+
+/// `POST /v1/optimisations` with a JSON body and extra `headers`.
+pub fn submit(server: &Server, body: &str, headers: &[(&str, &str)]) -> Answer {
+    let mut h = vec![("content-type", "application/json")];
+    h.extend_from_slice(headers);
+    server.send("POST", "/v1/optimisations", &h, Some(body))
+}
+
 /// A case whose modes take milliseconds.
 pub fn quick_modes_case() -> String {
     repo_file("examples/clamped-acsr-240-40-50m.json")
