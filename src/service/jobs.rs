@@ -15,7 +15,7 @@ use super::limits::admit;
 use super::problem::Problem;
 use super::routes::{svg_response, text_response, wants_svg, wants_text, AppState, Body};
 use super::store::{
-    rfc3339_utc, Cancelled, Inserted, JobError, JobRecord, JobStatus, ListQuery, NewJob,
+    rfc3339_utc, Cancelled, Inserted, JobError, JobKind, JobRecord, JobStatus, ListQuery, NewJob,
 };
 use super::worker::store_call;
 use crate::input::FieldError;
@@ -187,6 +187,7 @@ pub async fn submit(
     };
     let job = NewJob {
         id: uuid::Uuid::new_v4().to_string(),
+        kind: JobKind::Optimisation,
         request,
         idempotency_key: key,
         created_at_ms: super::store::now_ms(),

@@ -25,11 +25,12 @@
 //! freed pages are reused by new jobs, so it stops growing, but does not shrink.
 //!
 //! The schema carries `user_version`; version 2 added `drained` (starts a
-//! graceful shutdown put back) and the index on `finished_at_ms`.
+//! graceful shutdown put back) and the index on `finished_at_ms`; version 3
+//! added `kind` (optimisation or line; older jobs are optimisations).
 
 use super::store::{
-    Cancelled, Inserted, JobError, JobRecord, JobStatus, JobStore, ListQuery, NewJob, Outcome,
-    Page, StoreError,
+    Cancelled, Inserted, JobError, JobKind, JobRecord, JobStatus, JobStore, ListQuery, NewJob,
+    Outcome, Page, StoreError,
 };
 use crate::optimise::control::Progress;
 use rusqlite::{params, Connection, ErrorCode, OpenFlags, OptionalExtension, Row};
@@ -38,7 +39,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::Duration;
 
-const SCHEMA_VERSION: i64 = 2;
+const SCHEMA_VERSION: i64 = 3;
 
 const SCHEMA: &str = "
 CREATE TABLE IF NOT EXISTS jobs (
@@ -55,7 +56,9 @@ CREATE TABLE IF NOT EXISTS jobs (
     progress        TEXT,
     result          TEXT,
     error           TEXT,
-    drained         INTEGER NOT NULL DEFAULT 0
+    drained         INTEGER NOT NULL DEFAULT 0,
+    kind            TEXT NOT NULL DEFAULT 'optimisation'
+                    CHECK (kind IN ('optimisation', 'line'))
 );
 CREATE INDEX IF NOT EXISTS jobs_status_created ON jobs (status, created_at_ms);
 CREATE INDEX IF NOT EXISTS jobs_finished ON jobs (finished_at_ms) WHERE finished_at_ms IS NOT NULL;
@@ -63,9 +66,13 @@ CREATE INDEX IF NOT EXISTS jobs_finished ON jobs (finished_at_ms) WHERE finished
 
 /// From schema version 1 (before the `CREATE`s of [`SCHEMA`], which add the index).
 const MIGRATE_FROM_1: &str = "ALTER TABLE jobs ADD COLUMN drained INTEGER NOT NULL DEFAULT 0;";
+/// From schema version 2: every job stored before lines existed is an optimisation.
+const MIGRATE_FROM_2: &str =
+    "ALTER TABLE jobs ADD COLUMN kind TEXT NOT NULL DEFAULT 'optimisation' \
+                              CHECK (kind IN ('optimisation', 'line'));";
 
 const COLUMNS: &str = "seq, id, status, request, idempotency_key, created_at_ms, started_at_ms, \
-                       finished_at_ms, attempts, progress, result, error, drained";
+                       finished_at_ms, attempts, progress, result, error, drained, kind";
 
 /// Where a store waits for another process's lock before a call fails.
 const BUSY_TIMEOUT: Duration = Duration::from_secs(5);
@@ -195,7 +202,12 @@ impl SqliteStore {
             )));
         }
         if version < SCHEMA_VERSION {
-            let migrate = if version == 1 { MIGRATE_FROM_1 } else { "" };
+            // A new file (version 0) gets the whole schema from the `CREATE`s.
+            let migrate = match version {
+                1 => format!("{MIGRATE_FROM_1} {MIGRATE_FROM_2}"),
+                2 => MIGRATE_FROM_2.to_string(),
+                _ => String::new(),
+            };
             conn.execute_batch(&format!(
                 "BEGIN IMMEDIATE; {migrate} {SCHEMA} PRAGMA user_version = {SCHEMA_VERSION}; COMMIT;"
             ))
@@ -248,8 +260,11 @@ fn json_column<T: serde::de::DeserializeOwned>(text: Option<String>) -> Option<T
 
 fn record(row: &Row<'_>) -> rusqlite::Result<JobRecord> {
     let status: String = row.get(2)?;
+    let kind: String = row.get(13)?;
     Ok(JobRecord {
         id: row.get(1)?,
+        // The CHECK constraint admits only known kinds.
+        kind: JobKind::parse(&kind).unwrap_or(JobKind::Optimisation),
         // The CHECK constraint admits only known statuses.
         status: JobStatus::parse(&status).unwrap_or(JobStatus::Failed),
         request: row.get(3)?,
@@ -284,9 +299,15 @@ impl JobStore for SqliteStore {
                 }
             }
             tx.execute(
-                "INSERT INTO jobs (id, status, request, idempotency_key, created_at_ms) \
-                 VALUES (?1, 'queued', ?2, ?3, ?4)",
-                params![job.id, job.request, job.idempotency_key, job.created_at_ms],
+                "INSERT INTO jobs (id, kind, status, request, idempotency_key, created_at_ms) \
+                 VALUES (?1, ?2, 'queued', ?3, ?4, ?5)",
+                params![
+                    job.id,
+                    job.kind.as_str(),
+                    job.request,
+                    job.idempotency_key,
+                    job.created_at_ms
+                ],
             )?;
             let created =
                 get_by(&tx, "id", &job.id)?.ok_or(rusqlite::Error::QueryReturnedNoRows)?;
@@ -570,6 +591,7 @@ mod tests {
     fn job(id: &str, key: Option<&str>, t: i64) -> NewJob {
         NewJob {
             id: id.into(),
+            kind: JobKind::Optimisation,
             request: format!("{{\"n\": \"{id}\"}}"),
             idempotency_key: key.map(String::from),
             created_at_ms: t,
@@ -766,6 +788,7 @@ mod tests {
         for i in 0..(PURGE_BATCH + 20) {
             s.insert(NewJob {
                 id: format!("j{i}"),
+                kind: JobKind::Optimisation,
                 request: format!("{{\"pad\": \"{padding}\"}}"),
                 idempotency_key: None,
                 created_at_ms: 0,
@@ -880,5 +903,45 @@ mod tests {
             .with(|c| c.query_row("PRAGMA user_version", [], |r| r.get(0)))
             .unwrap();
         assert_eq!(version, SCHEMA_VERSION);
+    }
+
+    /// A file of schema version 2 gains the `kind` column: its jobs are
+    /// optimisations, and a line job can be stored beside them.
+    #[test]
+    fn a_version_2_file_is_migrated() {
+        let db = TempDb::new("migrate2");
+        {
+            let c = Connection::open(&db.0).unwrap();
+            c.execute_batch(
+                "CREATE TABLE jobs (seq INTEGER PRIMARY KEY AUTOINCREMENT, id TEXT NOT NULL UNIQUE, \
+                 status TEXT NOT NULL, request TEXT NOT NULL, idempotency_key TEXT UNIQUE, \
+                 created_at_ms INTEGER NOT NULL, started_at_ms INTEGER, finished_at_ms INTEGER, \
+                 attempts INTEGER NOT NULL DEFAULT 0, progress TEXT, result TEXT, error TEXT, \
+                 drained INTEGER NOT NULL DEFAULT 0); \
+                 CREATE INDEX jobs_status_created ON jobs (status, created_at_ms); \
+                 CREATE INDEX jobs_finished ON jobs (finished_at_ms) WHERE finished_at_ms IS NOT NULL; \
+                 INSERT INTO jobs (id, status, request, created_at_ms, attempts, drained) \
+                 VALUES ('old', 'queued', '{}', 1, 2, 1); PRAGMA user_version = 2;",
+            )
+            .unwrap();
+        }
+        let s = SqliteStore::open(&db.0).unwrap();
+        let old = s.get("old").unwrap().unwrap();
+        assert_eq!(
+            (old.kind, old.status, old.attempts, old.drained),
+            (JobKind::Optimisation, JobStatus::Queued, 2, 1)
+        );
+        let mut line = job("l", None, 2);
+        line.kind = JobKind::Line;
+        s.insert(line).unwrap();
+        assert_eq!(s.get("l").unwrap().unwrap().kind, JobKind::Line);
+        assert_eq!(s.queued_ids().unwrap(), vec!["old", "l"]);
+        let version: i64 = s
+            .with(|c| c.query_row("PRAGMA user_version", [], |r| r.get(0)))
+            .unwrap();
+        assert_eq!(version, SCHEMA_VERSION);
+        // The CHECK constraint came with the column.
+        let refused = s.with(|c| c.execute("UPDATE jobs SET kind = 'span' WHERE id = 'l'", []));
+        assert!(refused.is_err());
     }
 }

@@ -69,10 +69,41 @@ impl fmt::Display for JobStatus {
     }
 }
 
+/// What a job computes: one optimisation (one task), or a whole line (one
+/// task per distinct span).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum JobKind {
+    Optimisation,
+    Line,
+}
+
+impl JobKind {
+    pub(crate) const ALL: [JobKind; 2] = [JobKind::Optimisation, JobKind::Line];
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            JobKind::Optimisation => "optimisation",
+            JobKind::Line => "line",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<JobKind> {
+        JobKind::ALL.into_iter().find(|v| v.as_str() == s)
+    }
+}
+
+impl fmt::Display for JobKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
 /// A stored job.
 #[derive(Debug, Clone, PartialEq)]
 pub struct JobRecord {
     pub id: String,
+    pub kind: JobKind,
     pub status: JobStatus,
     /// The request as canonical JSON (compact, keys sorted), run again after a restart.
     pub request: String,
@@ -119,6 +150,7 @@ impl JobError {
 #[derive(Debug, Clone)]
 pub struct NewJob {
     pub id: String,
+    pub kind: JobKind,
     pub request: String,
     pub idempotency_key: Option<String>,
     pub created_at_ms: i64,
@@ -281,5 +313,9 @@ mod tests {
             assert_eq!(JobStatus::parse(s.as_str()), Some(s));
         }
         assert_eq!(JobStatus::parse("done"), None);
+        for k in JobKind::ALL {
+            assert_eq!(JobKind::parse(k.as_str()), Some(k));
+        }
+        assert_eq!(JobKind::parse("span"), None);
     }
 }

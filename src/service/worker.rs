@@ -560,7 +560,7 @@ mod tests {
 
     use super::*;
     use crate::service::sqlite::{SqliteStore, TempDb};
-    use crate::service::store::{Cancelled, Inserted, JobRecord, JobStatus, NewJob};
+    use crate::service::store::{Cancelled, Inserted, JobKind, JobRecord, JobStatus, NewJob};
 
     /// A stand-in: `{"panic": true}` panics, `{"spin": true}` runs until
     /// cancelled, `{"sleep_ms": t}` waits t ms first, `{"progress": n}`
@@ -618,6 +618,7 @@ mod tests {
         };
         let new = NewJob {
             id: id.into(),
+            kind: JobKind::Optimisation,
             request: request.to_string(),
             idempotency_key: None,
             created_at_ms: now_ms(),
