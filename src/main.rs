@@ -14,6 +14,7 @@ use stockbridge::operations::{
     self, OperationError, Prepare, PreparedIdentify, PreparedImpedance, PreparedModes,
     PreparedOptimisation, PreparedResponse, ResponseOutputs,
 };
+use stockbridge::operations::line::PreparedLine;
 use stockbridge::optimise::control::{CancelToken, Progress};
 
 #[derive(Parser)]
@@ -62,6 +63,18 @@ enum Command {
         #[arg(long)]
         svg: Option<PathBuf>,
     },
+    /// A whole line: LINE.json (shared settings and `spans`) or LINE.csv (a span
+    /// table, with --settings for the shared settings); one optimisation per
+    /// distinct span, a row per span and the line's summary; progress on stderr.
+    Line {
+        line: String,
+        /// The shared settings of a CSV line (an optimisation request without `span`).
+        #[arg(long, value_name = "SHARED.json")]
+        settings: Option<PathBuf>,
+        /// `json`: the full answer; `csv`: one row per span; `text`: the table and summary.
+        #[arg(long, value_enum, default_value_t = LineFormat::Json)]
+        format: LineFormat,
+    },
     /// Laboratory impedance curve of a damper: a catalogue id, DAMPER.json, a request file, or -.
     Impedance {
         damper: String,
@@ -104,6 +117,14 @@ enum CatalogWhat {
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum AnswerFormat {
     Json,
+    Text,
+}
+
+/// How `line` prints its answer.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum LineFormat {
+    Json,
+    Csv,
     Text,
 }
 
@@ -177,6 +198,11 @@ fn run(cli: Cli) -> Result<(), String> {
             envelope_svg,
         } => response(&case, format, svg, envelope_svg),
         Command::Optimise { case, format, svg } => optimise(&case, format, svg),
+        Command::Line {
+            line,
+            settings,
+            format,
+        } => line_command(&line, settings, format),
         Command::Impedance { damper, svg } => impedance(damper, svg),
         Command::Identify { measured, svg } => {
             let text = read_source(&measured)?;
@@ -227,11 +253,7 @@ fn response(
 fn optimise(case: &str, format: AnswerFormat, svg: Option<PathBuf>) -> Result<(), String> {
     let text = read_source(case)?;
     let prepared = PreparedOptimisation::from_json(&text).map_err(|e| report(&e))?;
-    let bar = indicatif::ProgressBar::new(1000);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{bar:40} {percent:>3}% {msg}")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
+    let bar = progress_bar();
     let on_progress = |p: Progress| {
         bar.set_position((p.fraction * 1000.0) as u64);
         let best = p
@@ -255,6 +277,55 @@ fn optimise(case: &str, format: AnswerFormat, svg: Option<PathBuf>) -> Result<()
         }
     }
     write_svg(svg, || Some(operations::optimisation_svg(&out)))
+}
+
+/// `line`: a `.csv` file (or one whose first character is not `{`) is a
+/// span table; anything else a JSON line request.
+fn line_command(line: &str, settings: Option<PathBuf>, format: LineFormat) -> Result<(), String> {
+    let text = read_source(line)?;
+    let settings = match settings {
+        Some(path) => Some(read_source(&path.to_string_lossy())?),
+        None => None,
+    };
+    let is_csv = line.to_lowercase().ends_with(".csv")
+        || !text.trim_start_matches('\u{feff}').trim_start().starts_with('{');
+    let prepared = if is_csv {
+        PreparedLine::from_csv(&text, settings.as_deref())
+    } else if settings.is_some() {
+        return Err("--settings is for a CSV line; a JSON line carries its settings".into());
+    } else {
+        PreparedLine::from_json(&text)
+    }
+    .map_err(|e| report(&e))?;
+    let bar = progress_bar();
+    let on_progress = |p: Progress| {
+        bar.set_position((p.fraction * 1000.0) as u64);
+        let spans = p.spans.as_ref().map_or(String::new(), |s| {
+            format!("spans {}/{}, ", s.done, s.total)
+        });
+        let eta = p
+            .eta_s
+            .map_or(String::new(), |s| format!(", about {s:.0} s left"));
+        bar.set_message(format!("{spans}{}{eta}", p.phase));
+    };
+    let out = prepared.run(&on_progress, &CancelToken::new());
+    bar.finish_and_clear();
+    let out = out.map_err(|e| report(&e))?;
+    match format {
+        LineFormat::Json => print_json(&out),
+        LineFormat::Csv => print_text(&out.to_csv()),
+        LineFormat::Text => print_text(&out.to_text()),
+    }
+}
+
+/// The progress bar `optimise` and `line` draw on stderr.
+fn progress_bar() -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(1000);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {percent:>3}% {msg}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar
 }
 
 /// `impedance`: a bare catalogue id is not a file, so the input layer decides.

@@ -65,6 +65,7 @@ use serde::{Deserialize, Serialize, Serializer};
 pub mod budget;
 pub mod catalog;
 pub mod identify;
+pub mod line;
 pub mod screening;
 mod summary;
 pub mod text;

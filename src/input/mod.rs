@@ -34,6 +34,8 @@ pub(crate) mod measured;
 mod ranges;
 mod resolve;
 mod resolver;
+pub mod line;
+pub mod line_csv;
 mod search;
 mod settings;
 pub mod units;

@@ -26,6 +26,24 @@ pub struct Progress {
     /// cancelled job.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub best: Option<BestSoFar>,
+    /// A line's spans done of its total (`stockbridge line`, line jobs);
+    /// None for one optimisation.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spans: Option<SpanCounts>,
+}
+
+/// How far a line is: spans and distinct computations done of their totals.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct SpanCounts {
+    /// Spans whose every computation has finished.
+    pub done: usize,
+    pub total: usize,
+    /// Distinct computations (spans with equal inputs share one) finished, of all.
+    pub tasks_done: usize,
+    pub tasks_total: usize,
+    /// The ids of the spans being computed now.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub current: Vec<String>,
 }
 
 impl Progress {
@@ -38,6 +56,7 @@ impl Progress {
             phase: String::new(),
             eta_s: None,
             best: None,
+            spans: None,
         }
     }
 }

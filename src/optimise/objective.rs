@@ -272,6 +272,7 @@ impl<'a> Objective<'a> {
             phase: state.phase.clone(),
             eta_s,
             best: state.best.clone(),
+            spans: None,
         });
     }
 
