@@ -10,8 +10,11 @@ info:
     Short queries (modes, response, impedance, identify, catalogue) answer at once; an
     optimisation is an asynchronous job: `POST /v1/optimisations` answers 202
     with `Location`, then poll `GET /v1/optimisations/{id}` for status,
-    progress and result, and `DELETE` it to cancel. Jobs are stored before the
-    202 is sent and survive a restart of the server.
+    progress and result, and `DELETE` it to cancel. A whole line of spans is
+    a job too (`POST /v1/lines`, JSON or a CSV span table; its answer as JSON
+    or CSV). Jobs are stored before the 202 is sent and survive a restart of
+    the server; with a PostgreSQL store, any number of servers share them
+    and every route answers the same on every server.
 
     Every error is `application/problem+json` (RFC 9457); a 422 lists every
     bad field as `errors: [{path, reason}]`.
@@ -31,6 +34,8 @@ tags:
     description: Synchronous computations on one span.
   - name: optimisation
     description: Damper placement as asynchronous, persistent jobs.
+  - name: line
+    description: A whole line of spans as one asynchronous, persistent job.
   - name: catalogue
     description: Built-in conductors and dampers.
   - name: operations
@@ -328,6 +333,149 @@ paths:
           content:
             application/json:
               schema: {$ref: '#/components/schemas/Job'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '404': {$ref: '#/components/responses/NotFound'}
+        '409':
+          description: The job has already finished (succeeded, failed or cancelled).
+          content:
+            application/problem+json:
+              schema: {$ref: '#/components/schemas/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
+
+  /v1/lines:
+    post:
+      tags: [line]
+      operationId: submitLine
+      summary: Submit a whole line of spans as one job.
+      description: |
+        A line is the shared settings of an optimisation (conductor, candidate
+        dampers, wind, self-damping, limit, search) and its spans, as JSON;
+        or only its span table as CSV (`Content-Type: text/csv`, units in the
+        column headers, docs/interfaces.md "Line request"), the shared settings
+        then taking their defaults. Every span is checked before the job
+        exists: all bad spans or rows are listed at once in one 422 (paths
+        `spans[i].field`, or the CSV row and column). Spans whose resolved
+        inputs are equal are computed once. Queue, idempotency and
+        persistence are those of `POST /v1/optimisations`; the stored
+        request is the line as JSON either way.
+      parameters:
+        - $ref: '#/components/parameters/IdempotencyKey'
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: '#/components/schemas/LineRequest'}
+            examples:
+              short-line:
+                externalValue: examples/line.json
+          text/csv:
+            schema:
+              type: string
+              description: 'The span table: a header row (`id`, a length column, one tension column, optional `terrain`, `supports`, `conductor`), one row per span.'
+      responses:
+        '202':
+          description: The line is stored and queued; poll the `Location`.
+          headers:
+            Location:
+              description: Path of the job, `/v1/lines/{id}`.
+              required: true
+              schema: {type: string}
+            Idempotent-Replayed:
+              description: '`true` when an earlier job with the same Idempotency-Key is returned.'
+              schema: {type: string}
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/LineJob'}
+        '400': {$ref: '#/components/responses/Malformed'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '408': {$ref: '#/components/responses/BodyTimeout'}
+        '413': {$ref: '#/components/responses/TooLarge'}
+        '415': {$ref: '#/components/responses/UnsupportedMediaType'}
+        '422': {$ref: '#/components/responses/Invalid'}
+        '429': {$ref: '#/components/responses/QueueFull'}
+        '503': {$ref: '#/components/responses/Unavailable'}
+    get:
+      tags: [line]
+      operationId: listLines
+      summary: List line jobs, newest first, by pages.
+      parameters:
+        - name: status
+          in: query
+          description: Only jobs in this status.
+          schema: {$ref: '#/components/schemas/JobStatus'}
+        - name: limit
+          in: query
+          description: Jobs per page (default 20).
+          schema: {type: integer, minimum: 1, maximum: 100, default: 20}
+        - name: cursor
+          in: query
+          description: The `next_cursor` of the previous page.
+          schema: {type: string}
+      responses:
+        '200':
+          description: One page of line jobs (without their results).
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/LineJobList'}
+        '400': {$ref: '#/components/responses/Malformed'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '503': {$ref: '#/components/responses/Unavailable'}
+
+  /v1/lines/{id}:
+    parameters:
+      - name: id
+        in: path
+        required: true
+        description: The job id from the `Location` of the 202.
+        schema: {type: string}
+    get:
+      tags: [line]
+      operationId: getLine
+      summary: Status, per-span progress and (once succeeded) the line's answer.
+      description: |
+        JSON by default. With `Accept: text/csv` or `?format=csv`, a succeeded
+        line answers its table: one row per span (id, verdict, dampers per
+        end, distances, damper or mass split, worst ratio, governing
+        scenario); with `Accept: text/plain` or `?format=text`, a text
+        summary. Any other job has no answer to tabulate: 409.
+      parameters:
+        - name: format
+          in: query
+          description: '`csv` for the span table (as `Accept: text/csv`), `text` for the summary (as `Accept: text/plain`); `json` forces JSON.'
+          schema: {type: string, enum: [json, csv, text]}
+      responses:
+        '200':
+          description: The job, or its answer as a table or text.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/LineJob'}
+            text/csv:
+              schema: {type: string, description: 'RFC 4180, header row first.'}
+            text/plain:
+              schema: {type: string}
+        '400': {$ref: '#/components/responses/Malformed'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '404': {$ref: '#/components/responses/NotFound'}
+        '409':
+          description: A table or summary was asked for and the job has not succeeded.
+          content:
+            application/problem+json:
+              schema: {$ref: '#/components/schemas/Problem'}
+        '500': {$ref: '#/components/responses/Internal'}
+        '503': {$ref: '#/components/responses/Unavailable'}
+    delete:
+      tags: [line]
+      operationId: cancelLine
+      summary: Cancel a queued or running line.
+      description: |
+        Spans not started never start; a running span is asked to stop. The
+        job is `cancelled` at once.
+      responses:
+        '200':
+          description: The job, now cancelled.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/LineJob'}
         '401': {$ref: '#/components/responses/Unauthorized'}
         '404': {$ref: '#/components/responses/NotFound'}
         '409':

@@ -484,7 +484,7 @@ fn digest(text: &str) -> String {
 // ---------------------------------------------------------------- the answer
 
 /// The line's answer.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LineOutput {
     /// One row per span, in line order.
     pub spans: Vec<SpanRow>,
@@ -497,7 +497,7 @@ pub struct LineOutput {
 }
 
 /// One span's answer.
-#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct SpanRow {
     pub id: String,
     /// "recommended", "not_protected" or "failed" (the computation broke down).
@@ -509,7 +509,7 @@ pub struct SpanRow {
     /// The damper model(s) of the design (a named mass split's id).
     pub dampers: Vec<String>,
     /// Each named mass split of the design, with its counterweights.
-    #[serde(skip_serializing_if = "Vec::is_empty")]
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub mass_splits: Vec<MassSplitRow>,
     /// The design's judged robust worst ratio (1 = the limit).
     pub worst_ratio: Option<f64>,
@@ -518,15 +518,16 @@ pub struct SpanRow {
     /// Why a span is not protected (or failed); None when recommended.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub why: Option<String>,
-    /// The distances' printing step, m (the optimiser's `placement_step_m`).
-    #[serde(skip)]
+    /// The distances' printing step, m (the optimiser's `placement_step_m`):
+    /// the CSV and text print them to it.
+    #[serde(rename = "distance_step_m")]
     step_m: f64,
     /// The model of each damper of the design (for the summary's counts).
     #[serde(skip)]
     entry_models: Vec<String>,
 }
 
-#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct EndDistances {
     pub a: Vec<f64>,
     pub b: Vec<f64>,
@@ -540,7 +541,7 @@ pub struct MassSplitRow {
 }
 
 /// The line at a glance.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LineSummary {
     pub spans: usize,
     /// Distinct computations run (equal spans share one).
@@ -553,14 +554,14 @@ pub struct LineSummary {
     pub not_protected: Vec<NotProtected>,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct NotProtected {
     pub id: String,
     pub why: String,
 }
 
 /// What `one_model_for_line` found.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct OneModel {
     /// The model that protects every span with the fewest dampers; None if none does.
     pub chosen: Option<String>,
@@ -572,7 +573,7 @@ pub struct OneModel {
     pub words: String,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CandidateOutcome {
     pub model: String,
     pub protects_every_span: bool,
@@ -882,6 +883,17 @@ pub const CSV_COLUMNS: &[&str] = &[
     "governing_scenario",
     "why",
 ];
+
+/// A stored line answer (a job's result) as the CSV table; `None` if it is
+/// not one.
+pub fn stored_line_csv(result: &Value) -> Option<String> {
+    LineOutput::deserialize(result).ok().map(|out| out.to_csv())
+}
+
+/// A stored line answer as its one-screen text.
+pub fn stored_line_text(result: &Value) -> Option<String> {
+    LineOutput::deserialize(result).ok().map(|out| out.to_text())
+}
 
 impl LineOutput {
     /// The header and one row per span; distances of one end in one cell,

@@ -2,6 +2,7 @@
 //! place for the rules every JSON route shares.
 //!
 //! - `Content-Type` is `application/json` (or a `+json` type): 415 otherwise.
+//!   A line's route also takes its span table as `text/csv` ([`LineBody`]).
 //! - A declared `Content-Length` above the body limit is a 413 at once,
 //!   without waiting for bytes that may never come; a body that grows past
 //!   the limit is a 413 too.
@@ -25,30 +26,71 @@ impl FromRequest<AppState> for Body {
     type Rejection = Problem;
 
     async fn from_request(request: Request, state: &AppState) -> Result<Self, Problem> {
-        let limits = &state.limits;
-        check_content_type(request.headers())?;
-        check_declared_length(request.headers(), limits.max_body_bytes)?;
-        let read = String::from_request(request, state);
-        let text = match tokio::time::timeout(limits.body_read_timeout, read).await {
-            Err(_elapsed) => return Err(Problem::body_timeout(limits.body_read_timeout)),
-            Ok(Ok(text)) => text,
-            Ok(Err(rejection)) if rejection.status() == StatusCode::PAYLOAD_TOO_LARGE => {
-                return Err(too_large(limits.max_body_bytes))
-            }
-            Ok(Err(rejection)) => {
-                tracing::info!(rejection = %rejection.body_text(), "unreadable request body");
-                return Err(Problem::bad_request(
-                    "the request body could not be read as UTF-8 text",
-                ));
-            }
-        };
-        if let Some(path) = first_duplicate_key(&text) {
-            return Err(Problem::bad_request(format!(
-                "the key {path} appears twice in one object; give each key once"
-            )));
+        match read(request, state, Accepts::Json).await? {
+            Declared::Json(text) => Ok(Body(text)),
+            Declared::Csv(_) => unreachable!("only JSON is accepted here"),
         }
-        Ok(Body(text))
     }
+}
+
+/// A line's body: JSON, or the span table as CSV (`Content-Type: text/csv`,
+/// RFC 7111), which line-design tools export.
+pub enum LineBody {
+    Json(String),
+    Csv(String),
+}
+
+impl FromRequest<AppState> for LineBody {
+    type Rejection = Problem;
+
+    async fn from_request(request: Request, state: &AppState) -> Result<Self, Problem> {
+        Ok(match read(request, state, Accepts::JsonOrCsv).await? {
+            Declared::Json(text) => LineBody::Json(text),
+            Declared::Csv(text) => LineBody::Csv(text),
+        })
+    }
+}
+
+/// The media types a route reads.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Accepts {
+    Json,
+    JsonOrCsv,
+}
+
+/// A body read as text, with the type it was declared as.
+enum Declared {
+    Json(String),
+    Csv(String),
+}
+
+async fn read(request: Request, state: &AppState, accepts: Accepts) -> Result<Declared, Problem> {
+    let limits = &state.limits;
+    let csv = check_content_type(request.headers(), accepts)?;
+    check_declared_length(request.headers(), limits.max_body_bytes)?;
+    let read = String::from_request(request, state);
+    let text = match tokio::time::timeout(limits.body_read_timeout, read).await {
+        Err(_elapsed) => return Err(Problem::body_timeout(limits.body_read_timeout)),
+        Ok(Ok(text)) => text,
+        Ok(Err(rejection)) if rejection.status() == StatusCode::PAYLOAD_TOO_LARGE => {
+            return Err(too_large(limits.max_body_bytes))
+        }
+        Ok(Err(rejection)) => {
+            tracing::info!(rejection = %rejection.body_text(), "unreadable request body");
+            return Err(Problem::bad_request(
+                "the request body could not be read as UTF-8 text",
+            ));
+        }
+    };
+    if csv {
+        return Ok(Declared::Csv(text));
+    }
+    if let Some(path) = first_duplicate_key(&text) {
+        return Err(Problem::bad_request(format!(
+            "the key {path} appears twice in one object; give each key once"
+        )));
+    }
+    Ok(Declared::Json(text))
 }
 
 fn too_large(max_body_bytes: usize) -> Problem {
@@ -59,8 +101,9 @@ fn too_large(max_body_bytes: usize) -> Problem {
     )
 }
 
-/// 415 unless the body is declared JSON.
-fn check_content_type(headers: &HeaderMap) -> Result<(), Problem> {
+/// 415 unless the body is declared JSON (or CSV, where the route takes
+/// it); true for CSV.
+fn check_content_type(headers: &HeaderMap, accepts: Accepts) -> Result<bool, Problem> {
     let declared = headers
         .get(header::CONTENT_TYPE)
         .and_then(|v| v.to_str().ok())
@@ -71,20 +114,29 @@ fn check_content_type(headers: &HeaderMap) -> Result<(), Problem> {
                 .trim()
                 .to_ascii_lowercase()
         });
+    let csv_too = accepts == Accepts::JsonOrCsv;
     match declared.as_deref() {
-        Some("application/json") => Ok(()),
-        Some(t) if t.starts_with("application/") && t.ends_with("+json") => Ok(()),
-        other => Err(Problem::new(
-            StatusCode::UNSUPPORTED_MEDIA_TYPE,
-            "unsupported-media-type",
-            match other {
-                None => "the request has no Content-Type; send the JSON body with Content-Type: application/json".to_string(),
-                Some(t) => format!(
-                    "the body is declared {}; send it as JSON with Content-Type: application/json",
-                    super::problem::clip(t, 80)
-                ),
-            },
-        )),
+        Some("application/json") => Ok(false),
+        Some(t) if t.starts_with("application/") && t.ends_with("+json") => Ok(false),
+        Some("text/csv") if csv_too => Ok(true),
+        other => {
+            let wanted = if csv_too {
+                "as JSON with Content-Type: application/json, or as a span table with Content-Type: text/csv"
+            } else {
+                "as JSON with Content-Type: application/json"
+            };
+            Err(Problem::new(
+                StatusCode::UNSUPPORTED_MEDIA_TYPE,
+                "unsupported-media-type",
+                match other {
+                    None => format!("the request has no Content-Type; send the body {wanted}"),
+                    Some(t) => format!(
+                        "the body is declared {}; send it {wanted}",
+                        super::problem::clip(t, 80)
+                    ),
+                },
+            ))
+        }
     }
 }
 
@@ -233,7 +285,7 @@ mod tests {
         let with = |v: &str| {
             let mut h = HeaderMap::new();
             h.insert(header::CONTENT_TYPE, v.parse().unwrap());
-            check_content_type(&h)
+            check_content_type(&h, Accepts::Json)
         };
         assert!(with("application/json").is_ok());
         assert!(with("Application/JSON; charset=utf-8").is_ok());
@@ -246,8 +298,25 @@ mod tests {
             415
         );
         assert_eq!(
-            check_content_type(&HeaderMap::new()).unwrap_err().status,
+            check_content_type(&HeaderMap::new(), Accepts::Json)
+                .unwrap_err()
+                .status,
             415
         );
+        assert_eq!(with("text/csv").unwrap_err().status, 415);
+    }
+
+    #[test]
+    fn a_line_route_takes_csv_too() {
+        let with = |v: &str| {
+            let mut h = HeaderMap::new();
+            h.insert(header::CONTENT_TYPE, v.parse().unwrap());
+            check_content_type(&h, Accepts::JsonOrCsv)
+        };
+        assert_eq!(with("application/json").unwrap(), false);
+        assert_eq!(with("text/csv; charset=utf-8").unwrap(), true);
+        let refused = with("text/plain").unwrap_err();
+        assert_eq!(refused.status, 415);
+        assert!(refused.detail.contains("text/csv"), "{}", refused.detail);
     }
 }

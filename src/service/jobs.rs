@@ -1,4 +1,7 @@
-//! The optimisation job routes: submit, poll, cancel, list.
+//! The job routes, for both kinds of job: optimisations (`/v1/optimisations`)
+//! and lines (`/v1/lines`, a whole line of spans, its body JSON or a CSV
+//! span table). Submit, poll, cancel and list are one code path each; what
+//! a kind differs in is [`JobKind`]'s collection, noun and preparation.
 //!
 //! A submission is prepared as the optimiser will run it, up to the search
 //! (a bad one is a 422 now, not a failed job later), then takes a queue
@@ -11,15 +14,19 @@
 //! made; the same key with another body is a 422, as the IETF
 //! idempotency-key draft recommends.
 
-use super::limits::admit;
+use super::limits::{admit, admit_prepared};
 use super::problem::Problem;
-use super::routes::{svg_response, text_response, wants_svg, wants_text, AppState, Body};
+use super::body::LineBody;
+use super::routes::{
+    svg_response, text_response, wants_svg, wants_text, AppState, Body, FormatQuery,
+};
 use super::store::{
     rfc3339_utc, Cancelled, Inserted, JobError, JobKind, JobRecord, JobStatus, ListQuery, NewJob,
 };
 use super::worker::store_call;
 use crate::input::FieldError;
-use crate::operations::{stored_optimisation_svg, PreparedOptimisation};
+use crate::operations::line::{stored_line_csv, stored_line_text, PreparedLine};
+use crate::operations::{stored_optimisation_svg, Prepare, PreparedOptimisation};
 use crate::optimise::control::Progress;
 use axum::extract::{Path, Query, State};
 use axum::http::{header, HeaderMap, HeaderName, HeaderValue, StatusCode, Uri};
@@ -50,14 +57,30 @@ pub(crate) struct JobView {
     pub href: String,
 }
 
-pub fn location(id: &str) -> String {
-    format!("/v1/optimisations/{id}")
+/// Where jobs of a kind live.
+pub fn collection(kind: JobKind) -> &'static str {
+    match kind {
+        JobKind::Optimisation => "/v1/optimisations",
+        JobKind::Line => "/v1/lines",
+    }
+}
+
+/// What the answers call a job of a kind.
+fn noun(kind: JobKind) -> &'static str {
+    match kind {
+        JobKind::Optimisation => "optimisation job",
+        JobKind::Line => "line job",
+    }
+}
+
+pub fn location(kind: JobKind, id: &str) -> String {
+    format!("{}/{id}", collection(kind))
 }
 
 /// The view of a job; `with_result` false for list entries (results are large).
 pub(crate) fn view(job: JobRecord, with_result: bool) -> JobView {
     JobView {
-        href: location(&job.id),
+        href: location(job.kind, &job.id),
         id: job.id,
         status: job.status,
         created_at: rfc3339_utc(job.created_at_ms),
@@ -71,7 +94,7 @@ pub(crate) fn view(job: JobRecord, with_result: bool) -> JobView {
 }
 
 fn accepted(job: JobRecord, replayed: bool) -> Response {
-    let href = location(&job.id);
+    let href = location(job.kind, &job.id);
     let mut response = (StatusCode::ACCEPTED, Json(view(job, true))).into_response();
     let headers = response.headers_mut();
     if let Ok(v) = HeaderValue::from_str(&href) {
@@ -132,22 +155,25 @@ fn same_json(a: &serde_json::Value, b: &serde_json::Value) -> bool {
     }
 }
 
-/// The job stored under a key answers a retry only if the body is the same.
-fn replay(existing: JobRecord, body: &str) -> Result<Response, Problem> {
-    let same = match (
-        serde_json::from_str::<serde_json::Value>(&existing.request),
-        serde_json::from_str::<serde_json::Value>(body),
-    ) {
-        (Ok(a), Ok(b)) => same_json(&a, &b),
-        _ => existing.request == body,
-    };
+/// The job stored under a key answers a retry only if it is the same
+/// request: the same kind of job and an equal body.
+fn replay(existing: JobRecord, kind: JobKind, request: &str) -> Result<Response, Problem> {
+    let same = existing.kind == kind
+        && match (
+            serde_json::from_str::<serde_json::Value>(&existing.request),
+            serde_json::from_str::<serde_json::Value>(request),
+        ) {
+            (Ok(a), Ok(b)) => same_json(&a, &b),
+            _ => existing.request == request,
+        };
     if same {
         Ok(accepted(existing, true))
     } else {
         let mut p = Problem::invalid(vec![FieldError::new(
             "Idempotency-Key",
             format!(
-                "this key was used for job {} with a different request body; use a new key for a new request",
+                "this key was used for {} {} with a different request body; use a new key for a new request",
+                noun(existing.kind),
                 existing.id
             ),
         )]);
@@ -164,18 +190,54 @@ pub async fn submit(
     Body(body): Body,
 ) -> Result<Response, Problem> {
     let key = idempotency_key(&headers)?;
-    if let Some(k) = key.clone() {
-        if let Some(existing) =
-            store_call(&state.jobs.store, move |s| s.find_by_idempotency_key(&k)).await?
-        {
-            return replay(existing, &body);
-        }
+    if let Some(existing) = stored_under(&state, &key).await? {
+        return replay(existing, JobKind::Optimisation, &body);
     }
     // The optimisation's own preparation, up to the search: a job that would
     // fail it is refused now, never accepted and failed later.
     admit::<PreparedOptimisation>(&body, &state.limits)?;
     let request = canonical_request(&body)
         .ok_or_else(|| Problem::bad_request("the request body is not JSON"))?;
+    enqueue(&state, JobKind::Optimisation, request, key).await
+}
+
+/// `POST /v1/lines`: a line as JSON, or its span table as CSV (the shared
+/// settings then take their defaults). Every span is checked before the
+/// job exists; the stored request is the line as JSON either way.
+pub async fn submit_line(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+    body: LineBody,
+) -> Result<Response, Problem> {
+    let key = idempotency_key(&headers)?;
+    let prepared = match &body {
+        LineBody::Json(text) => PreparedLine::from_json(text)?,
+        LineBody::Csv(text) => PreparedLine::from_csv(text, None)?,
+    };
+    let prepared = admit_prepared(prepared, &state.limits)?;
+    let request = prepared.canonical_request();
+    if let Some(existing) = stored_under(&state, &key).await? {
+        return replay(existing, JobKind::Line, &request);
+    }
+    enqueue(&state, JobKind::Line, request, key).await
+}
+
+/// The job already stored under an idempotency key, if any.
+async fn stored_under(state: &AppState, key: &Option<String>) -> Result<Option<JobRecord>, Problem> {
+    let Some(k) = key.clone() else {
+        return Ok(None);
+    };
+    Ok(store_call(&state.jobs.store, move |s| s.find_by_idempotency_key(&k)).await?)
+}
+
+/// Take a queue slot (429 if none), commit the job, and answer 202 with its
+/// `Location`.
+async fn enqueue(
+    state: &AppState,
+    kind: JobKind,
+    request: String,
+    key: Option<String>,
+) -> Result<Response, Problem> {
     let Some(slot) = state.jobs.reserve() else {
         return Err(Problem::too_many(
             format!(
@@ -187,19 +249,28 @@ pub async fn submit(
     };
     let job = NewJob {
         id: uuid::Uuid::new_v4().to_string(),
-        kind: JobKind::Optimisation,
-        request,
+        kind,
+        request: request.clone(),
         idempotency_key: key,
         created_at_ms: super::store::now_ms(),
     };
     match store_call(&state.jobs.store, move |s| s.insert(job)).await? {
         Inserted::Created(job) => {
-            tracing::info!(job = %job.id, "job queued");
+            tracing::info!(job = %job.id, kind = noun(kind), "job queued");
             slot.send(job.id.clone());
             Ok(accepted(job, false))
         }
         // Another request with the same key won the race; this slot is not needed.
-        Inserted::Existing(job) => replay(job, &body),
+        Inserted::Existing(job) => replay(job, kind, &request),
+    }
+}
+
+/// A job of this kind, or 404 (a job of the other kind is not found here).
+async fn lookup(state: &AppState, kind: JobKind, id: &str) -> Result<JobRecord, Problem> {
+    let target = id.to_string();
+    match store_call(&state.jobs.store, move |s| s.get(&target)).await? {
+        Some(job) if job.kind == kind => Ok(job),
+        _ => Err(Problem::not_found(format!("no {} {id}", noun(kind)))),
     }
 }
 
@@ -214,10 +285,7 @@ pub async fn get(
 ) -> Result<Response, Problem> {
     let text = wants_text(&headers, &uri)?;
     let svg = !text && wants_svg(&headers, &uri)?;
-    let lookup = id.clone();
-    let Some(job) = store_call(&state.jobs.store, move |s| s.get(&lookup)).await? else {
-        return Err(Problem::not_found(format!("no optimisation job {id}")));
-    };
+    let job = lookup(&state, JobKind::Optimisation, &id).await?;
     if text {
         summary_text(job).map(text_response)
     } else if svg {
@@ -225,6 +293,92 @@ pub async fn get(
     } else {
         Ok(Json(view(job, true)).into_response())
     }
+}
+
+/// How a line's answer is asked for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum LineFormat {
+    Json,
+    /// The span table, one row per span (`Accept: text/csv`, `?format=csv`).
+    Csv,
+    Text,
+}
+
+/// `?format=json|csv|text`, else the first of `text/csv` or `text/plain`
+/// that `Accept` names, else JSON.
+fn line_format(headers: &HeaderMap, uri: &Uri) -> Result<LineFormat, Problem> {
+    let Query(q) = Query::<FormatQuery>::try_from_uri(uri)
+        .map_err(|e| Problem::bad_request(format!("query string: {}", e.body_text())))?;
+    match q.format.as_deref() {
+        Some("json") => return Ok(LineFormat::Json),
+        Some("csv") => return Ok(LineFormat::Csv),
+        Some("text") => return Ok(LineFormat::Text),
+        Some(other) => {
+            return Err(Problem::bad_request(format!(
+                "format must be \"json\", \"csv\" or \"text\", got {other:?}"
+            )))
+        }
+        None => {}
+    }
+    let accept: Vec<&str> = headers
+        .get_all(header::ACCEPT)
+        .iter()
+        .filter_map(|v| v.to_str().ok())
+        .collect();
+    Ok(if accept.iter().any(|v| v.contains("text/csv")) {
+        LineFormat::Csv
+    } else if accept.iter().any(|v| v.contains("text/plain")) {
+        LineFormat::Text
+    } else {
+        LineFormat::Json
+    })
+}
+
+/// `GET /v1/lines/{id}`: the job (per-span progress while it runs); its
+/// answer as a CSV table with `Accept: text/csv` or `?format=csv`, as text
+/// with `text/plain` or `?format=text`.
+pub async fn get_line(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+    headers: HeaderMap,
+    uri: Uri,
+) -> Result<Response, Problem> {
+    let format = line_format(&headers, &uri)?;
+    let job = lookup(&state, JobKind::Line, &id).await?;
+    match format {
+        LineFormat::Json => Ok(Json(view(job, true)).into_response()),
+        LineFormat::Csv => {
+            let result = succeeded_result(&job, "span table")?;
+            let table = stored_line_csv(result).ok_or_else(|| unreadable(&job, "tabulated"))?;
+            Ok(csv_response(table))
+        }
+        LineFormat::Text => {
+            let result = succeeded_result(&job, "summary")?;
+            stored_line_text(result)
+                .map(text_response)
+                .ok_or_else(|| unreadable(&job, "summarised"))
+        }
+    }
+}
+
+/// A stored result this release cannot read back: a 500 naming the job.
+fn unreadable(job: &JobRecord, what: &str) -> Problem {
+    Problem::internal(format!(
+        "the stored result of job {} cannot be {what}",
+        job.id
+    ))
+}
+
+/// A CSV table as a `text/csv` answer (RFC 4180, with its header row).
+fn csv_response(table: String) -> Response {
+    (
+        [(
+            header::CONTENT_TYPE,
+            HeaderValue::from_static("text/csv; charset=utf-8; header=present"),
+        )],
+        table,
+    )
+        .into_response()
 }
 
 /// A succeeded job's result; any other job has none to show `what` of: 409,
@@ -262,10 +416,22 @@ fn bar_chart(job: JobRecord) -> Result<String, Problem> {
 }
 
 /// `DELETE /v1/optimisations/{id}`: cancel a queued or running job.
-pub async fn cancel(
+pub async fn cancel(state: State<AppState>, id: Path<String>) -> Result<Response, Problem> {
+    cancel_job(state, id, JobKind::Optimisation).await
+}
+
+/// `DELETE /v1/lines/{id}`: cancel a queued or running line (the spans
+/// not yet computed are not started; a running span is stopped).
+pub async fn cancel_line(state: State<AppState>, id: Path<String>) -> Result<Response, Problem> {
+    cancel_job(state, id, JobKind::Line).await
+}
+
+async fn cancel_job(
     State(state): State<AppState>,
     Path(id): Path<String>,
+    kind: JobKind,
 ) -> Result<Response, Problem> {
+    lookup(&state, kind, &id).await?;
     match state.jobs.cancel(&id).await? {
         Cancelled::Now { was, job } => {
             tracing::info!(job = %id, %was, "job cancelled");
@@ -274,7 +440,7 @@ pub async fn cancel(
         Cancelled::AlreadyFinished(status) => Err(Problem::conflict(format!(
             "job {id} has already {status}; only queued or running jobs can be cancelled"
         ))),
-        Cancelled::NotFound => Err(Problem::not_found(format!("no optimisation job {id}"))),
+        Cancelled::NotFound => Err(Problem::not_found(format!("no {} {id}", noun(kind)))),
     }
 }
 
@@ -293,8 +459,24 @@ struct ListView {
 
 /// `GET /v1/optimisations?status=&limit=&cursor=`: newest first.
 pub async fn list(
+    state: State<AppState>,
+    params: Result<Query<ListParams>, axum::extract::rejection::QueryRejection>,
+) -> Result<Response, Problem> {
+    list_jobs(state, params, JobKind::Optimisation).await
+}
+
+/// `GET /v1/lines?status=&limit=&cursor=`: newest first.
+pub async fn list_lines(
+    state: State<AppState>,
+    params: Result<Query<ListParams>, axum::extract::rejection::QueryRejection>,
+) -> Result<Response, Problem> {
+    list_jobs(state, params, JobKind::Line).await
+}
+
+async fn list_jobs(
     State(state): State<AppState>,
     params: Result<Query<ListParams>, axum::extract::rejection::QueryRejection>,
+    kind: JobKind,
 ) -> Result<Response, Problem> {
     let Query(params) =
         params.map_err(|e| Problem::bad_request(format!("query string: {}", e.body_text())))?;
@@ -319,6 +501,7 @@ pub async fn list(
             })?,
     };
     let query = ListQuery {
+        kind: Some(kind),
         status,
         limit,
         cursor: params.cursor.filter(|c| !c.is_empty()),

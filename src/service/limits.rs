@@ -34,6 +34,20 @@ pub(crate) fn admit_with_cost<P: Prepare>(
     threads: usize,
 ) -> Result<(P, Cost), Problem> {
     let prepared = P::from_json(body)?;
+    check_prepared(prepared, limits, threads)
+}
+
+/// [`admit`] of a request already prepared (a line from its CSV table).
+pub(crate) fn admit_prepared<P: Prepare>(prepared: P, limits: &Limits) -> Result<P, Problem> {
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    check_prepared(prepared, limits, threads).map(|(prepared, _)| prepared)
+}
+
+fn check_prepared<P: Prepare>(
+    prepared: P,
+    limits: &Limits,
+    threads: usize,
+) -> Result<(P, Cost), Problem> {
     check_dampers_per_end(&prepared.damper_counts(), limits.max_dampers_per_end)?;
     let cost = prepared.cost(threads)?;
     budget(limits).check(&cost)?;

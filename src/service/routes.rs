@@ -69,6 +69,10 @@ pub(crate) fn route_table() -> Vec<Route> {
             "/v1/optimisations/{id}",
             delete(jobs::cancel),
         ),
+        route(Method::POST, "/v1/lines", post(jobs::submit_line)),
+        route(Method::GET, "/v1/lines", get(jobs::list_lines)),
+        route(Method::GET, "/v1/lines/{id}", get(jobs::get_line)),
+        route(Method::DELETE, "/v1/lines/{id}", delete(jobs::cancel_line)),
         route(Method::GET, "/v1/catalog/conductors", get(conductors)),
         route(Method::GET, "/v1/catalog/dampers", get(dampers)),
         route(Method::GET, "/healthz", get(healthz)),
@@ -111,8 +115,8 @@ async fn modes(State(state): State<AppState>, Body(body): Body) -> Result<Respon
 }
 
 #[derive(Deserialize)]
-struct FormatQuery {
-    format: Option<String>,
+pub(crate) struct FormatQuery {
+    pub format: Option<String>,
 }
 
 /// SVG if `?format=svg`, or if `Accept` names `image/svg+xml` and no format

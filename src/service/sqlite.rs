@@ -416,14 +416,16 @@ impl JobStore for SqliteStore {
             ),
         };
         let status = query.status.map(JobStatus::as_str);
+        let kind = query.kind.map(JobKind::as_str);
         let limit = query.limit.max(1);
         self.with(|conn| {
             let mut stmt = conn.prepare_cached(&format!(
                 "SELECT {COLUMNS} FROM jobs \
                  WHERE (?1 IS NULL OR status = ?1) AND (?2 IS NULL OR seq < ?2) \
+                 AND (?4 IS NULL OR kind = ?4) \
                  ORDER BY seq DESC LIMIT ?3"
             ))?;
-            let mut rows = stmt.query(params![status, before, (limit + 1) as i64])?;
+            let mut rows = stmt.query(params![status, before, (limit + 1) as i64, kind])?;
             let mut jobs = Vec::new();
             let mut last_seq = None;
             let mut more = false;
@@ -680,6 +682,7 @@ mod tests {
         }
         s.claim("j1", 9).unwrap();
         let mut q = ListQuery {
+            kind: None,
             status: None,
             limit: 2,
             cursor: None,
@@ -703,6 +706,24 @@ mod tests {
         assert!(matches!(s.list(&q), Err(StoreError::BadCursor(_))));
         let counts = s.count_by_status().unwrap();
         assert!(counts.contains(&(JobStatus::Queued, 4)));
+        // Each kind's route lists its own jobs only.
+        s.insert(NewJob {
+            kind: JobKind::Line,
+            ..job("L", None, 6)
+        })
+        .unwrap();
+        let of = |kind| {
+            let q = ListQuery {
+                kind: Some(kind),
+                status: None,
+                limit: 10,
+                cursor: None,
+            };
+            let page = s.list(&q).unwrap();
+            page.jobs.into_iter().map(|j| j.id).collect::<Vec<_>>()
+        };
+        assert_eq!(of(JobKind::Line), vec!["L"]);
+        assert_eq!(of(JobKind::Optimisation), vec!["j4", "j3", "j2", "j1", "j0"]);
     }
 
     /// Issue 11 item 6: a start a graceful shutdown put back does not count

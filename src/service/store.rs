@@ -187,6 +187,8 @@ pub enum Cancelled {
 /// A page of the job list, newest first.
 #[derive(Debug, Clone, Default)]
 pub struct ListQuery {
+    /// Only jobs of this kind (each kind's route lists its own).
+    pub kind: Option<JobKind>,
     pub status: Option<JobStatus>,
     pub limit: usize,
     /// Opaque: the `next_cursor` of the previous page.
