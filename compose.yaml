@@ -46,9 +46,11 @@ services:
       postgres:
         condition: service_healthy
     deploy:
+      mode: replicated  # the default, but podman-compose reads replicas only with it
       replicas: ${STOCKBRIDGE_REPLICAS:-3}
     ports:
-      - ${STOCKBRIDGE_PORTS:-127.0.0.1:8081-8089}:8080
+      # Each replica's 8080 on a free host port of STOCKBRIDGE_BIND.
+      - ${STOCKBRIDGE_BIND:-127.0.0.1}::8080
     # The server's own shutdown grace (--shutdown-grace-s, 10 s) plus margin:
     # running jobs finish or go back to the queue before the container is killed.
     stop_grace_period: 20s
