@@ -1761,6 +1761,16 @@ components:
         phase: {type: string, description: 'What the optimiser is doing, e.g. `search 2 per end`, `verification`.'}
         eta_s: {type: number, description: Seconds left at the pace so far (once there is a pace to go by).}
         best: {$ref: '#/components/schemas/BestSoFar'}
+        spans:
+          type: object
+          description: A line job's spans and distinct computations done, of all.
+          required: [done, total, tasks_done, tasks_total]
+          properties:
+            done: {type: integer, minimum: 0, description: Spans whose every computation has finished.}
+            total: {type: integer, minimum: 1}
+            tasks_done: {type: integer, minimum: 0, description: Distinct computations finished (equal spans share one).}
+            tasks_total: {type: integer, minimum: 1}
+            current: {type: array, items: {type: string}, description: Ids of the spans being computed now.}
 
     BestSoFar:
       type: object
@@ -1794,6 +1804,153 @@ components:
           $ref: '#/components/schemas/OptimisationResult'
         error: {$ref: '#/components/schemas/JobError'}
         href: {type: string, description: Path of this job.}
+
+    LineRequest:
+      type: object
+      description: 'A whole line: the shared settings of an optimisation and its spans (docs/interfaces.md "Line request"). Each span becomes one single-span optimisation, refused for exactly what a single span would be, its errors named `spans[i].field`.'
+      required: [spans]
+      additionalProperties: false
+      properties:
+        units: {type: string, enum: [si, us]}
+        conductor: {$ref: '#/components/schemas/ConductorChoice'}
+        wind: {$ref: '#/components/schemas/Wind'}
+        self_damping: {$ref: '#/components/schemas/SelfDamping'}
+        limit: {$ref: '#/components/schemas/Limit'}
+        mesh: {$ref: '#/components/schemas/Mesh'}
+        search: {$ref: '#/components/schemas/Search'}
+        one_model_for_line: {type: boolean, description: 'Find the single candidate model (or mass split) that protects every span with the fewest dampers in total.'}
+        spans:
+          type: array
+          minItems: 1
+          maxItems: 2000
+          items: {$ref: '#/components/schemas/LineSpan'}
+
+    LineSpan:
+      type: object
+      description: One span of a line; `conductor` overrides the shared one (a section of another conductor).
+      required: [id, tension]
+      properties:
+        id: {type: string, minLength: 1, maxLength: 100}
+        length_m: {type: number, exclusiveMinimum: 0}
+        length_ft: {type: number, exclusiveMinimum: 0}
+        tension: {$ref: '#/components/schemas/Tension'}
+        terrain: {type: integer, minimum: 1, maximum: 4}
+        supports: {$ref: '#/components/schemas/Supports'}
+        conductor: {$ref: '#/components/schemas/ConductorChoice'}
+
+    LineResult:
+      type: object
+      description: A line's answer; the CSV form has one row per span with the same fields.
+      required: [spans, summary, assumptions]
+      properties:
+        spans:
+          type: array
+          items: {$ref: '#/components/schemas/LineSpanRow'}
+        summary: {$ref: '#/components/schemas/LineSummary'}
+        one_model: {$ref: '#/components/schemas/OneModel'}
+        assumptions:
+          type: array
+          items: {type: string}
+
+    LineSpanRow:
+      type: object
+      required: [id, verdict, per_end, distances_m, dampers, worst_ratio, governing_scenario, distance_step_m]
+      properties:
+        id: {type: string}
+        verdict: {type: string, enum: [recommended, not_protected, failed]}
+        per_end: {$ref: '#/components/schemas/PerEnd'}
+        distances_m:
+          type: object
+          description: Distances from end A's and end B's suspension clamp, m, as installed.
+          required: [a, b]
+          properties:
+            a: {type: array, items: {type: number}}
+            b: {type: array, items: {type: number}}
+        dampers:
+          type: array
+          description: The damper model(s) of the design (a named mass split's id).
+          items: {type: string}
+        mass_splits:
+          type: array
+          items:
+            type: object
+            required: [id, base, counterweights_kg]
+            properties:
+              id: {type: string}
+              base: {type: string}
+              counterweights_kg: {type: array, items: {type: number}, minItems: 2, maxItems: 2}
+        worst_ratio: {type: [number, 'null'], description: 'The design''s judged robust worst ratio (1 = the limit).'}
+        governing_scenario: {type: [string, 'null']}
+        why: {type: string, description: Why a span is not protected (or failed).}
+        distance_step_m: {type: number, description: The step the distances are printed to.}
+
+    LineSummary:
+      type: object
+      required: [spans, computations, protected, dampers_by_model, dampers_total, not_protected]
+      properties:
+        spans: {type: integer}
+        computations: {type: integer, description: Distinct computations run (equal spans share one).}
+        protected: {type: integer}
+        dampers_by_model:
+          type: object
+          additionalProperties: {type: integer}
+        dampers_total: {type: integer}
+        not_protected:
+          type: array
+          items:
+            type: object
+            required: [id, why]
+            properties:
+              id: {type: string}
+              why: {type: string}
+
+    OneModel:
+      type: object
+      required: [chosen, total_dampers, candidates, words]
+      properties:
+        chosen: {type: [string, 'null']}
+        total_dampers: {type: [integer, 'null']}
+        candidates:
+          type: array
+          items:
+            type: object
+            required: [model, protects_every_span, total_dampers, not_protected]
+            properties:
+              model: {type: string}
+              protects_every_span: {type: boolean}
+              total_dampers: {type: integer}
+              not_protected: {type: array, items: {type: string}}
+        words: {type: string}
+
+    LineJob:
+      type: object
+      description: A line job; as an optimisation job, with the line's answer as its result.
+      required: [id, status, created_at, started_at, finished_at, attempts, progress, href]
+      properties:
+        id: {type: string}
+        status: {$ref: '#/components/schemas/JobStatus'}
+        created_at: {type: string, format: date-time}
+        started_at: {type: [string, 'null'], format: date-time}
+        finished_at: {type: [string, 'null'], format: date-time}
+        attempts: {type: integer}
+        progress:
+          oneOf:
+            - {$ref: '#/components/schemas/Progress'}
+            - {type: 'null'}
+        result:
+          description: Present once succeeded.
+          $ref: '#/components/schemas/LineResult'
+        error: {$ref: '#/components/schemas/JobError'}
+        href: {type: string, description: 'Path of this job, `/v1/lines/{id}`.'}
+
+    LineJobList:
+      type: object
+      required: [jobs, next_cursor]
+      properties:
+        jobs:
+          type: array
+          items: {$ref: '#/components/schemas/LineJob'}
+        next_cursor: {type: [string, 'null']}
 
     JobError:
       type: object

@@ -45,15 +45,21 @@ const NOT_PROVOKED: &[(&str, u16, &str)] = &[
     ("impedance", 408, STALLED_BODY),
     ("identify", 408, STALLED_BODY),
     ("submitOptimisation", 408, STALLED_BODY),
+    ("submitLine", 408, STALLED_BODY),
     ("modes", 500, DEFECT),
     ("response", 500, DEFECT),
     ("impedance", 500, DEFECT),
     ("identify", 500, DEFECT),
     ("getOptimisation", 500, DEFECT),
+    ("getLine", 500, DEFECT),
     ("submitOptimisation", 503, STORE_DOWN),
     ("listOptimisations", 503, STORE_DOWN),
     ("getOptimisation", 503, STORE_DOWN),
     ("cancelOptimisation", 503, STORE_DOWN),
+    ("submitLine", 503, STORE_DOWN),
+    ("listLines", 503, STORE_DOWN),
+    ("getLine", 503, STORE_DOWN),
+    ("cancelLine", 503, STORE_DOWN),
     // Not ready while shutting down: the listener stops taking requests at
     // the same moment, so no new request sees it.
     ("ready", 503, STORE_DOWN),
@@ -88,11 +94,13 @@ const LIMITS_PLAN: &[(&str, u16)] = &[
     ("impedance", 413),
     ("identify", 413),
     ("submitOptimisation", 413),
+    ("submitLine", 413),
     ("modes", 415),
     ("response", 415),
     ("impedance", 415),
     ("identify", 415),
     ("submitOptimisation", 415),
+    ("submitLine", 415),
     ("modes", 503),
     ("response", 503),
     ("impedance", 503),
@@ -109,6 +117,10 @@ const AUTH_PLAN: &[(&str, u16)] = &[
     ("listOptimisations", 401),
     ("getOptimisation", 401),
     ("cancelOptimisation", 401),
+    ("submitLine", 401),
+    ("listLines", 401),
+    ("getLine", 401),
+    ("cancelLine", 401),
     ("conductors", 401),
     ("dampers", 401),
     ("metrics", 401),
@@ -132,6 +144,24 @@ const JOBS_PLAN: &[(&str, u16)] = &[
     ("cancelOptimisation", 200),
     ("cancelOptimisation", 404),
     ("cancelOptimisation", 409),
+];
+
+/// `line_answers_match_the_contract`.
+const LINES_PLAN: &[(&str, u16)] = &[
+    ("submitLine", 202),
+    ("submitLine", 400),
+    ("submitLine", 415),
+    ("submitLine", 422),
+    ("submitLine", 429),
+    ("listLines", 200),
+    ("listLines", 400),
+    ("getLine", 200),
+    ("getLine", 400),
+    ("getLine", 404),
+    ("getLine", 409),
+    ("cancelLine", 200),
+    ("cancelLine", 404),
+    ("cancelLine", 409),
 ];
 
 /// `failed_job_answers_match_the_contract`.
@@ -385,6 +415,7 @@ fn the_plans_cover_every_documented_answer() {
         LIMITS_PLAN,
         AUTH_PLAN,
         JOBS_PLAN,
+        LINES_PLAN,
         FAILED_JOB_PLAN,
     ] {
         covered.extend(plan.iter().map(|(op, s)| (op.to_string(), *s)));
@@ -626,6 +657,7 @@ fn limit_answers_match_the_contract() {
         "/v1/dampers/impedance",
         "/v1/dampers/identify",
         "/v1/optimisations",
+        "/v1/lines",
     ] {
         assert_eq!(c.post(&server, path, &padded).status, 413, "{path}");
         let text = [("content-type", "text/plain")];
@@ -767,6 +799,99 @@ fn job_answers_match_the_contract() {
         404
     );
     c.assert_checked(JOBS_PLAN);
+}
+
+/// A line of three spans, two of them equal: two quick computations.
+fn small_line() -> String {
+    let mut line: Value = serde_json::from_str(&small_optimisation()).unwrap();
+    let span = line.as_object_mut().unwrap().remove("span").unwrap();
+    let mut other = span.clone();
+    other["length_m"] = json!(300);
+    line["spans"] = json!([
+        {"id": "T1-T2", "length_m": span["length_m"], "tension": span["tension"]},
+        {"id": "T2-T3", "length_m": other["length_m"], "tension": other["tension"]},
+        {"id": "T3-T4", "length_m": span["length_m"], "tension": span["tension"]},
+    ]);
+    line.to_string()
+}
+
+#[test]
+fn line_answers_match_the_contract() {
+    let dir = TempDir::new();
+    let server = Server::start(&dir, &["--workers", "1", "--queue", "1"]);
+    let c = Contract::served_by(&server);
+    let json_type = [
+        ("content-type", "application/json"),
+        ("idempotency-key", "line-1"),
+    ];
+    let line = small_line();
+    let a = c.call(&server, "POST", "/v1/lines", &json_type, Some(&line));
+    assert_eq!(a.status, 202, "{}", a.body);
+    let href = a.header("location").unwrap().to_string();
+    assert!(href.starts_with("/v1/lines/"), "{href}");
+    let replay = c.call(&server, "POST", "/v1/lines", &json_type, Some(&line));
+    assert_eq!(replay.header("idempotent-replayed"), Some("true"));
+    let done = poll(&c, &server, &href, finished);
+    assert_eq!(done["status"], "succeeded", "{done}");
+    let result = &done["result"];
+    assert_eq!(result["summary"]["spans"], 3, "{result}");
+    assert_eq!(result["summary"]["computations"], 2, "{result}");
+    let table = c.call(&server, "GET", &href, &[("accept", "text/csv")], None);
+    assert_eq!(table.status, 200);
+    let rows: Vec<&str> = table.body.lines().collect();
+    assert_eq!(rows.len(), 4, "{}", table.body);
+    assert!(rows[1].starts_with("T1-T2,"), "{}", table.body);
+    assert_eq!(c.get(&server, &format!("{href}?format=text")).status, 200);
+    assert_eq!(c.get(&server, &format!("{href}?format=svg")).status, 400);
+    assert_eq!(c.delete(&server, &href).status, 409);
+    // An optimisation is not a line, nor the reverse.
+    let id = href.trim_start_matches("/v1/lines/");
+    assert_eq!(c.get(&server, &format!("/v1/optimisations/{id}")).status, 404);
+
+    // The span table as CSV; with the queue full, a third line waits its turn: 429.
+    let csv = "id,length_m,rts_percent,conductor\nA1,372,20,acsr-240-40\nA2,380,22,acsr-240-40\n";
+    let csv_type = [("content-type", "text/csv")];
+    let running = c.call(&server, "POST", "/v1/lines", &csv_type, Some(csv));
+    assert_eq!(running.status, 202, "{}", running.body);
+    let running = running.header("location").unwrap().to_string();
+    poll(&c, &server, &running, |j| j["status"] != "queued");
+    let queued = c.call(&server, "POST", "/v1/lines", &csv_type, Some(csv));
+    assert_eq!(queued.json()["status"], "queued", "{}", queued.body);
+    let queued = queued.header("location").unwrap().to_string();
+    assert_eq!(
+        c.call(&server, "POST", "/v1/lines", &csv_type, Some(csv)).status,
+        429
+    );
+    for query in ["", "?status=running", "?limit=1"] {
+        let a = c.get(&server, &format!("/v1/lines{query}"));
+        assert_eq!(a.status, 200, "{query}: {}", a.body);
+    }
+    let listed = c.get(&server, "/v1/lines?limit=100").json();
+    assert_eq!(listed["jobs"].as_array().unwrap().len(), 3, "{listed}");
+    assert_eq!(c.get(&server, "/v1/lines?limit=0").status, 400);
+    assert_eq!(c.get(&server, &format!("{queued}?format=csv")).status, 409);
+    for href in [&queued, &running] {
+        assert_eq!(c.delete(&server, href).status, 200);
+    }
+
+    // All bad rows at once, with their row and column.
+    let bad = "id,length_m,rts_percent,conductor\nB1,-5,20,acsr-240-40\nB2,300,200,acsr-240-40\n";
+    let refused = c.call(&server, "POST", "/v1/lines", &csv_type, Some(bad));
+    assert_eq!(refused.status, 422, "{}", refused.body);
+    let problem = refused.json();
+    let paths = error_paths(&problem);
+    assert!(paths.len() >= 2, "{problem}");
+    assert!(paths.iter().any(|p| p.contains("row 2")), "{problem}");
+    assert!(paths.iter().any(|p| p.contains("row 3")), "{problem}");
+    let text_type = [("content-type", "text/plain")];
+    assert_eq!(
+        c.call(&server, "POST", "/v1/lines", &text_type, Some(csv)).status,
+        415
+    );
+    assert_eq!(c.post(&server, "/v1/lines", "[1, 2").status, 400);
+    assert_eq!(c.get(&server, "/v1/lines/no-such-job").status, 404);
+    assert_eq!(c.delete(&server, "/v1/lines/no-such-job").status, 404);
+    c.assert_checked(LINES_PLAN);
 }
 
 #[test]
