@@ -316,6 +316,7 @@ fn json_spans(list: Vec<Value>, errors: &mut Vec<FieldError>) -> Vec<LineSpan> {
         let id = id.and_then(|id| ids.check(id, &format!("{at}.id"), &at, errors));
         let conductor = o.remove("conductor");
         o.retain(|k, _| SPAN_FIELDS.contains(&k.as_str()));
+        as_floats(&mut o);
         if let Some(id) = id {
             spans.push(LineSpan {
                 id,
@@ -325,6 +326,27 @@ fn json_spans(list: Vec<Value>, errors: &mut Vec<FieldError>) -> Vec<LineSpan> {
         }
     }
     spans
+}
+
+/// A span's lengths and tension as floats, so that `300` and `300.0`
+/// (a JSON line and a CSV one) give one request and one task. The terrain
+/// stays a whole number.
+fn as_floats(span: &mut Map<String, Value>) {
+    let float = |v: &mut Value| {
+        if let Some(x) = v.as_f64().filter(|_| v.is_number()) {
+            *v = Value::from(x);
+        }
+    };
+    for key in ["length_m", "length_ft"] {
+        if let Some(v) = span.get_mut(key) {
+            float(v);
+        }
+    }
+    if let Some(Value::Object(t)) = span.get_mut("tension") {
+        for v in t.values_mut() {
+            float(v);
+        }
+    }
 }
 
 /// Span ids seen so far: each must be non-empty, short and unique.

@@ -110,7 +110,7 @@ pub fn parse_line_csv(csv_text: &str, settings_json: Option<&str>) -> Result<Lin
         .has_headers(true)
         .from_reader(text.as_bytes());
     let headers: Vec<String> = match reader.headers() {
-        Ok(h) => h.iter().map(|s| s.trim().to_lowercase()).collect(),
+        Ok(h) => h.iter().map(|s| unquote(s).to_lowercase()).collect(),
         Err(e) => return Err(InputError::Malformed(format!("CSV header row: {e}"))),
     };
     let mut assumptions = Vec::new();
@@ -394,6 +394,16 @@ fn columns(
     c
 }
 
+/// A cell trimmed, and unquoted when spaces kept the CSV reader from
+/// seeing its quotes (` "T101" `).
+fn unquote(cell: &str) -> String {
+    let t = cell.trim();
+    match t.strip_prefix('"').and_then(|r| r.strip_suffix('"')) {
+        Some(inner) => inner.replace("\"\"", "\"").trim().to_string(),
+        None => t.to_string(),
+    }
+}
+
 /// One data row as a span, or None with its problems recorded.
 #[allow(clippy::too_many_arguments)]
 fn read_row(
@@ -409,7 +419,8 @@ fn read_row(
 ) -> Option<LineSpan> {
     let before = errors.len();
     let at = |i: usize| format!("row {row}, column {}", headers[i]);
-    let cell = |i: usize| record.get(i).unwrap_or("").trim();
+    let cells: Vec<String> = record.iter().map(unquote).collect();
+    let cell = |i: usize| cells.get(i).map_or("", String::as_str);
     let number = |i: usize, errors: &mut Vec<FieldError>| -> Option<f64> {
         let text = cell(i);
         if text.is_empty() {

@@ -38,7 +38,11 @@ fn every_example_case_gives_modes() {
         let path = entry.unwrap().path();
         // A measured curve (`measured-*.json`) is an identify request, not a case.
         let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
-        if path.extension().is_some_and(|e| e == "json") && !name.starts_with("measured-") {
+        // A line request (`line-*.json`) is tested in tests/cli/line.rs.
+        if path.extension().is_some_and(|e| e == "json")
+            && !name.starts_with("measured-")
+            && !name.starts_with("line-")
+        {
             let (ok, out, err) = stockbridge(&["modes", path.to_str().unwrap()], None);
             assert!(ok, "{}: {err}", path.display());
             let v: serde_json::Value = serde_json::from_str(&out).unwrap();

@@ -3,6 +3,7 @@
 
 mod cli;
 mod identify;
+mod line;
 mod plot_png;
 mod plot_svg;
 mod user_catalog;

@@ -9,6 +9,7 @@ mod input_impedance;
 mod input_proptest;
 mod input_units;
 mod input_validation;
+mod line_request;
 mod measured_damper_input;
 mod operations_proptest;
 mod response_answer;
