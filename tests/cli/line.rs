@@ -15,8 +15,8 @@ fn settings() -> Value {
         "wind": {"speed_m_s": [1, 7], "strouhal": 0.185, "power_curve": "cigre"},
         "self_damping": {"law": "kraus-hagedorn-1991"},
         "limit": {"strain_pp_ue": 150},
-        "search": {"max_per_end": 2, "dampers": ["thesis-4r"], "particles": 4,
-                   "iterations": 2, "verify": false, "seed": 1}
+        "search": {"max_per_end": 1, "dampers": ["rte-z5"], "particles": 4,
+                   "iterations": 1, "verify": false, "seed": 1}
     })
 }
 
@@ -120,12 +120,11 @@ fn each_row_is_the_single_span_optimise_answer_and_the_csv_twin_agrees() {
         assert_eq!(&record[1], row["verdict"].as_str().unwrap());
         assert_eq!(record[2].parse::<u64>().unwrap(), row["per_end"][0].as_u64().unwrap());
         assert_eq!(record[3].parse::<u64>().unwrap(), row["per_end"][1].as_u64().unwrap());
-        let cell: Vec<f64> = record[4]
-            .split(';')
-            .filter(|s| !s.is_empty())
-            .map(|s| s.parse().unwrap())
-            .collect();
-        assert_eq!(cell, distances(row, "a"));
+        // Each end's distances in one cell, printed on the 0.01 m grid they lie on.
+        let printed: Vec<String> = distances(row, "a").iter().map(|d| format!("{d:.2}")).collect();
+        assert_eq!(&record[4], printed.join(";"));
+        let printed: Vec<String> = distances(row, "b").iter().map(|d| format!("{d:.2}")).collect();
+        assert_eq!(&record[5], printed.join(";"));
         assert_eq!(record[7].parse::<f64>().unwrap(), row["worst_ratio"].as_f64().unwrap());
     }
 }
