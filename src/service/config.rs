@@ -20,7 +20,9 @@ pub struct ServeArgs {
     /// Address to listen on; port 0 picks a free port (printed on stderr).
     #[arg(long, default_value = "127.0.0.1:8080")]
     pub addr: SocketAddr,
-    /// SQLite database of optimisation jobs (created if missing).
+    /// Job store: a SQLite file (created if missing; one server), or a
+    /// PostgreSQL URL `postgres://user[:password]@host[:port]/db` shared by
+    /// any number of servers (replicas).
     #[arg(long, default_value = "stockbridge.sqlite")]
     pub db: PathBuf,
     /// Optimisation jobs run at once (default: the number of cores).
@@ -74,6 +76,12 @@ pub struct ServeArgs {
     /// times is failed at the next start; graceful shutdowns do not count.
     #[arg(long, default_value_t = 3)]
     pub max_attempts: u32,
+    /// PostgreSQL store: seconds a replica holds a task it runs without
+    /// renewing it (it renews every third of it); a task whose replica died
+    /// is taken up again at once if its database session ended, else when
+    /// this lease expires.
+    #[arg(long, default_value_t = 15.0)]
+    pub lease_s: f64,
     /// Days a succeeded, failed or cancelled job is kept after it finished,
     /// then deleted (fractions allowed); queued and running jobs are kept.
     #[arg(long, default_value_t = 30.0)]
@@ -139,6 +147,8 @@ pub struct Config {
     pub log_format: LogFormat,
     /// Crashes during one job before it is failed (`--max-attempts`).
     pub max_attempts: u32,
+    /// PostgreSQL store: how long a task is held without renewal (`--lease-s`).
+    pub lease: Duration,
     /// How long a finished job is kept (`--retention-days`).
     pub retention: Duration,
     /// The user catalogue files installed, and the ids they added.
@@ -195,6 +205,19 @@ fn days(name: &str, d: f64) -> Result<Duration, String> {
             "--{name} must be a positive number of days up to {MAX_RETENTION_DAYS}, got {d}"
         ))
     }
+}
+
+impl Config {
+    /// The PostgreSQL URL, when `--db` is one (else `--db` is a SQLite file).
+    pub(crate) fn postgres_url(&self) -> Option<&str> {
+        postgres_url(&self.db)
+    }
+}
+
+/// `db` as a PostgreSQL URL (`postgres://` or `postgresql://`), if it is one.
+pub(crate) fn postgres_url(db: &std::path::Path) -> Option<&str> {
+    db.to_str()
+        .filter(|s| s.starts_with("postgres://") || s.starts_with("postgresql://"))
 }
 
 impl ServeArgs {
@@ -254,6 +277,7 @@ impl ServeArgs {
             },
             log_format: self.log_format,
             max_attempts: self.max_attempts,
+            lease: seconds("lease-s", self.lease_s)?,
             retention: days("retention-days", self.retention_days)?,
             catalog: install_catalogs(self.catalog)?,
         })

@@ -39,8 +39,10 @@ pub mod openapi;
 pub mod problem;
 pub mod request;
 pub mod routes;
+pub mod postgres;
 pub mod sqlite;
 pub mod store;
+pub mod work;
 pub mod worker;
 
 pub(crate) use config::Config;
@@ -92,14 +94,20 @@ fn init_tracing(format: config::LogFormat) {
 /// Run the server with `config` until a shutdown signal.
 pub async fn serve(config: Config) -> Result<(), String> {
     openapi::openapi_json()?;
-    let (store, queued) = open_store(&config).await?;
-    let jobs = Jobs::new(
-        store.clone(),
-        config.queue,
-        config.workers,
-        config.limits.job_timeout,
-        worker::optimiser(),
-    );
+    let (store, jobs, queued) = match config.postgres_url() {
+        Some(url) => open_shared(&config, url.to_string()).await?,
+        None => {
+            let (store, queued) = open_store(&config).await?;
+            let jobs = Jobs::new(
+                store.clone(),
+                config.queue,
+                config.workers,
+                config.limits.job_timeout,
+                worker::optimiser(),
+            );
+            (store, jobs, queued)
+        }
+    };
     let dispatcher = tokio::spawn(jobs.clone().dispatch());
     jobs.enqueue_recovered(queued);
     let purge = tokio::spawn(purge_old_jobs(store, config.retention));
@@ -110,6 +118,39 @@ pub async fn serve(config: Config) -> Result<(), String> {
     let _ = dispatcher.await;
     drain_jobs(&jobs, config.shutdown_grace).await;
     Ok(())
+}
+
+/// Open the PostgreSQL store shared by replicas and its executor; fails
+/// the jobs whose tasks dying replicas ended too often (tasks of live
+/// replicas are never touched).
+async fn open_shared(
+    config: &Config,
+    url: String,
+) -> Result<(Arc<dyn JobStore>, Arc<Jobs>, Vec<String>), String> {
+    let work = worker::optimiser();
+    let store = Arc::new(
+        tokio::task::spawn_blocking(move || postgres::PgStore::open(&url, work))
+            .await
+            .map_err(|e| e.to_string())?
+            .map_err(|e| e.to_string())?,
+    );
+    let replica = store.replica();
+    let shared = postgres::shared::Shared::new(
+        store.clone(),
+        worker::optimiser(),
+        config.workers,
+        config.limits.job_timeout,
+        config.lease,
+        config.max_attempts,
+    );
+    let jobs = Jobs::new_shared(shared, config.queue);
+    let now = store::now_ms();
+    let max_attempts = config.max_attempts;
+    let (orphaned, failed) = store_call(&jobs.store, move |s| s.recover(max_attempts, now))
+        .await
+        .map_err(|e| e.to_string())?;
+    tracing::info!(replica, orphaned, failed, "shared job store (PostgreSQL)");
+    Ok((jobs.store.clone(), jobs, Vec::new()))
 }
 
 /// Open the job store and recover what a stopped process left running;
@@ -192,7 +233,7 @@ async fn listen(config: &Config, state: routes::AppState) -> Result<(), String> 
     eprintln!("stockbridge: listening on http://{local}");
     tracing::info!(
         %local,
-        db = %config.db.display(),
+        db = %postgres::redacted(&config.db.display().to_string()),
         workers = config.workers,
         queue = config.queue,
         auth = config.token.is_some(),

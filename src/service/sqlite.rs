@@ -587,70 +587,21 @@ impl Drop for TempDb {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn job(id: &str, key: Option<&str>, t: i64) -> NewJob {
-        NewJob {
-            id: id.into(),
-            kind: JobKind::Optimisation,
-            request: format!("{{\"n\": \"{id}\"}}"),
-            idempotency_key: key.map(String::from),
-            created_at_ms: t,
-        }
-    }
+    use crate::service::store::contract::{self, job};
 
     #[test]
     fn life_cycle_and_conditional_updates() {
-        let s = SqliteStore::in_memory().unwrap();
-        assert!(matches!(
-            s.insert(job("a", None, 1)).unwrap(),
-            Inserted::Created(_)
-        ));
-        let claimed = s.claim("a", 5).unwrap().unwrap();
-        assert_eq!((claimed.status, claimed.attempts), (JobStatus::Running, 1));
-        assert!(s.claim("a", 6).unwrap().is_none(), "claimed twice");
-        let p = Progress::simple(0.5, 10, Some(0.8));
-        s.record_progress("a", &p).unwrap();
-        assert_eq!(s.get("a").unwrap().unwrap().progress, Some(p));
-        let done = Outcome::Succeeded(serde_json::json!({"x": 1}));
-        assert!(s.finish("a", &done, None, 9).unwrap());
-        assert!(!s.finish("a", &done, None, 9).unwrap(), "finished twice");
-        let a = s.get("a").unwrap().unwrap();
-        assert_eq!(a.status, JobStatus::Succeeded);
-        assert_eq!(a.result, Some(serde_json::json!({"x": 1})));
-        assert_eq!(
-            s.cancel("a", 10).unwrap(),
-            Cancelled::AlreadyFinished(JobStatus::Succeeded)
-        );
-        assert_eq!(s.cancel("zz", 10).unwrap(), Cancelled::NotFound);
+        contract::life_cycle_and_conditional_updates(&SqliteStore::in_memory().unwrap());
     }
 
     #[test]
     fn cancel_wins_over_a_finishing_worker() {
-        let s = SqliteStore::in_memory().unwrap();
-        s.insert(job("a", None, 1)).unwrap();
-        s.claim("a", 2).unwrap().unwrap();
-        assert!(matches!(
-            s.cancel("a", 3).unwrap(),
-            Cancelled::Now {
-                was: JobStatus::Running,
-                ..
-            }
-        ));
-        let done = Outcome::Succeeded(serde_json::json!(1));
-        assert!(!s.finish("a", &done, None, 4).unwrap());
-        assert_eq!(s.get("a").unwrap().unwrap().status, JobStatus::Cancelled);
+        contract::cancel_wins_over_a_finishing_worker(&SqliteStore::in_memory().unwrap());
     }
 
     #[test]
     fn idempotency_key_returns_the_existing_job() {
-        let s = SqliteStore::in_memory().unwrap();
-        s.insert(job("a", Some("k"), 1)).unwrap();
-        match s.insert(job("b", Some("k"), 2)).unwrap() {
-            Inserted::Existing(j) => assert_eq!(j.id, "a"),
-            other => panic!("{other:?}"),
-        }
-        assert_eq!(s.find_by_idempotency_key("k").unwrap().unwrap().id, "a");
-        assert!(s.get("b").unwrap().is_none());
+        contract::idempotency_key_returns_the_existing_job(&SqliteStore::in_memory().unwrap());
     }
 
     #[test]
@@ -674,35 +625,7 @@ mod tests {
 
     #[test]
     fn listing_pages_newest_first_and_filters() {
-        let s = SqliteStore::in_memory().unwrap();
-        for i in 0..5 {
-            s.insert(job(&format!("j{i}"), None, i)).unwrap();
-        }
-        s.claim("j1", 9).unwrap();
-        let mut q = ListQuery {
-            status: None,
-            limit: 2,
-            cursor: None,
-        };
-        let mut seen = Vec::new();
-        loop {
-            let page = s.list(&q).unwrap();
-            seen.extend(page.jobs.iter().map(|j| j.id.clone()));
-            match page.next_cursor {
-                Some(c) => q.cursor = Some(c),
-                None => break,
-            }
-        }
-        assert_eq!(seen, vec!["j4", "j3", "j2", "j1", "j0"]);
-        q.status = Some(JobStatus::Running);
-        q.cursor = None;
-        let running = s.list(&q).unwrap();
-        assert_eq!(running.jobs.len(), 1);
-        assert_eq!(running.jobs[0].id, "j1");
-        q.cursor = Some("x".into());
-        assert!(matches!(s.list(&q), Err(StoreError::BadCursor(_))));
-        let counts = s.count_by_status().unwrap();
-        assert!(counts.contains(&(JobStatus::Queued, 4)));
+        contract::listing_pages_newest_first_and_filters(&SqliteStore::in_memory().unwrap());
     }
 
     /// Issue 11 item 6: a start a graceful shutdown put back does not count
@@ -740,42 +663,7 @@ mod tests {
     /// cut-off, by `finished_at`, and never a queued or running one.
     #[test]
     fn purge_removes_old_finished_jobs_only() {
-        let s = SqliteStore::in_memory().unwrap();
-        for id in [
-            "old-ok",
-            "old-failed",
-            "old-cancelled",
-            "new-ok",
-            "queued",
-            "running",
-        ] {
-            s.insert(job(id, None, 0)).unwrap();
-        }
-        let ok = Outcome::Succeeded(serde_json::json!(1));
-        let failed = Outcome::Failed(JobError::message("no"));
-        s.claim("old-ok", 1).unwrap();
-        s.finish("old-ok", &ok, None, 100).unwrap();
-        s.claim("old-failed", 1).unwrap();
-        s.finish("old-failed", &failed, None, 200).unwrap();
-        s.cancel("old-cancelled", 300).unwrap();
-        // Created long ago, finished after the cut-off.
-        s.claim("new-ok", 1).unwrap();
-        s.finish("new-ok", &ok, None, 1000).unwrap();
-        s.claim("running", 1).unwrap();
-        assert_eq!(s.purge_finished(500).unwrap(), 3);
-        for gone in ["old-ok", "old-failed", "old-cancelled"] {
-            assert!(s.get(gone).unwrap().is_none(), "{gone}");
-        }
-        for kept in ["new-ok", "queued", "running"] {
-            assert!(s.get(kept).unwrap().is_some(), "{kept}");
-        }
-        // Far in the future only the finished one goes.
-        assert_eq!(s.purge_finished(i64::MAX).unwrap(), 1);
-        assert_eq!(s.queued_ids().unwrap(), vec!["queued"]);
-        assert_eq!(
-            s.get("running").unwrap().unwrap().status,
-            JobStatus::Running
-        );
+        contract::purge_removes_old_finished_jobs_only(&SqliteStore::in_memory().unwrap());
     }
 
     /// More rows than one purge batch, on a file: all go, and the freed

@@ -31,14 +31,15 @@
 //! stored request: the optimiser is deterministic for a given seed, so the
 //! result is the same).
 
-use super::problem::operation_status;
 use super::store::{
-    now_ms, Cancelled, JobError, JobRecord, JobStatus, JobStore, Outcome, StoreError,
+    now_ms, Cancelled, JobError, JobKind, JobRecord, JobStatus, JobStore, Outcome, StoreError,
 };
-use crate::operations::{OperationError, Prepare, PreparedOptimisation};
+use super::work::{run_whole, Operations, Work};
 use crate::optimise::control::{CancelToken, Progress};
 use std::collections::{HashMap, VecDeque};
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use super::postgres::shared::Shared;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::{Duration, Instant};
 use tokio::sync::{oneshot, watch, Notify, OwnedSemaphorePermit, Semaphore};
@@ -103,26 +104,14 @@ where
     }
 }
 
-/// What a job computes: the optimiser in the server, a stand-in in the
-/// worker's own tests. Its answer is stored as JSON.
-pub(crate) type Runner = Arc<
-    dyn Fn(&str, &(dyn Fn(Progress) + Sync), &CancelToken) -> Result<serde_json::Value, JobError>
-        + Send
-        + Sync,
->;
+/// What jobs compute: the operations in the server, a stand-in in the
+/// worker's own tests. Answers are stored as JSON.
+pub(crate) type Runner = Arc<dyn Work>;
 
-/// The optimiser, as jobs run it: the operation prepared from the stored
-/// request (as the submission was), then run.
-pub fn optimiser() -> Runner {
-    Arc::new(
-        |request: &str, progress: &(dyn Fn(Progress) + Sync), cancel: &CancelToken| {
-            let answer = PreparedOptimisation::from_json(request)
-                .and_then(|p| p.run(progress, cancel))
-                .map_err(|e| operation_error(&e))?;
-            serde_json::to_value(&answer)
-                .map_err(|e| JobError::message(format!("the optimiser's answer is not JSON: {e}")))
-        },
-    )
+/// The operations, as jobs run them: each prepared from the stored request
+/// (as the submission was), then run.
+pub(crate) fn optimiser() -> Runner {
+    Arc::new(Operations)
 }
 
 /// The ids waiting for a worker, oldest first, and the places reserved by
@@ -160,13 +149,19 @@ impl Queue {
 pub(crate) struct Slot<'a> {
     queue: &'a Queue,
     used: bool,
+    shared: bool,
 }
 
 impl Slot<'_> {
-    /// Put the committed job's id in this place.
+    /// Put the committed job's id in this place (with a shared store the
+    /// row itself is the queue: the place is only given back).
     pub(crate) fn send(mut self, id: String) {
         self.used = true;
-        self.queue.push([id], true);
+        if self.shared {
+            self.queue.lock().reserved -= 1;
+        } else {
+            self.queue.push([id], true);
+        }
     }
 }
 
@@ -192,10 +187,15 @@ pub struct Jobs {
     stopping: watch::Sender<bool>,
     /// Hint for `Retry-After` when the queue is full, in seconds.
     pub retry_after_s: u64,
+    /// With a store shared by replicas (PostgreSQL), the executor that takes
+    /// tasks from it; the in-memory queue then only counts reservations.
+    shared: Option<Arc<Shared>>,
+    /// Queued jobs in the shared store at the last look (metrics).
+    shared_depth: AtomicUsize,
 }
 
 impl Jobs {
-    pub fn new(
+    pub(crate) fn new(
         store: Arc<dyn JobStore>,
         capacity: usize,
         workers: usize,
@@ -216,12 +216,36 @@ impl Jobs {
             busy: Arc::new(Semaphore::new(workers)),
             stopping: watch::channel(false).0,
             retry_after_s: 5,
+            shared: None,
+            shared_depth: AtomicUsize::new(0),
         })
     }
 
-    /// Ids waiting in the queue.
+    /// Jobs on a store shared by replicas: `shared` takes their tasks, the
+    /// queue bound counts the queued jobs in the database.
+    pub(crate) fn new_shared(shared: Arc<Shared>, capacity: usize) -> Arc<Jobs> {
+        let store: Arc<dyn JobStore> = shared.store.clone();
+        let workers = shared.workers();
+        let mut jobs = Jobs::new(
+            store,
+            capacity,
+            workers,
+            Duration::from_secs(1),
+            Arc::new(Operations),
+        );
+        Arc::get_mut(&mut jobs)
+            .expect("a new Jobs has one owner")
+            .shared = Some(shared);
+        jobs
+    }
+
+    /// Ids waiting in the queue (with a shared store: queued jobs in the
+    /// database at the last submission or look).
     pub(crate) fn queue_depth(&self) -> usize {
-        self.queue.lock().ids.len()
+        match &self.shared {
+            Some(_) => self.shared_depth.load(Ordering::Relaxed),
+            None => self.queue.lock().ids.len(),
+        }
     }
 
     pub(crate) fn queue_capacity(&self) -> usize {
@@ -230,7 +254,10 @@ impl Jobs {
 
     /// Workers busy with a job (the dispatcher's waiting permit is not one).
     pub(crate) fn busy_workers(&self) -> usize {
-        self.lock_running().len()
+        match &self.shared {
+            Some(shared) => shared.busy_workers(),
+            None => self.lock_running().len(),
+        }
     }
 
     pub fn workers(&self) -> usize {
@@ -238,22 +265,52 @@ impl Jobs {
     }
 
     /// A place in the queue, or `None` if it is full.
+    /// With a shared store the queued jobs are counted in the database
+    /// (every replica's), plus this replica's submissions still committing;
+    /// replicas submitting at the same instant may each take the last place.
     pub(crate) fn reserve(&self) -> Option<Slot<'_>> {
+        let waiting = match &self.shared {
+            Some(shared) => {
+                let store = shared.store.clone();
+                let count = || store.queued_count();
+                let queued = match tokio::runtime::Handle::try_current() {
+                    Ok(h) if h.runtime_flavor() == tokio::runtime::RuntimeFlavor::MultiThread => {
+                        tokio::task::block_in_place(count)
+                    }
+                    _ => count(),
+                };
+                match queued {
+                    Ok(n) => {
+                        self.shared_depth.store(n, Ordering::Relaxed);
+                        n
+                    }
+                    Err(e) => {
+                        // The insert will tell the client about the store.
+                        tracing::warn!(error = %e, "counting queued jobs");
+                        self.shared_depth.load(Ordering::Relaxed)
+                    }
+                }
+            }
+            None => self.queue.lock().ids.len(),
+        };
         let mut q = self.queue.lock();
-        if q.ids.len() + q.reserved >= self.queue.capacity {
+        if waiting + q.reserved >= self.queue.capacity {
             return None;
         }
         q.reserved += 1;
         Some(Slot {
             queue: &self.queue,
             used: false,
+            shared: self.shared.is_some(),
         })
     }
 
     /// Queue jobs found in the store at start (oldest first). More than the
     /// capacity wait their turn; new submissions get 429 until they fit.
     pub(crate) fn enqueue_recovered(&self, ids: Vec<String>) {
-        self.queue.push(ids, false);
+        if self.shared.is_none() {
+            self.queue.push(ids, false);
+        }
     }
 
     /// Cancel a queued or running job: in the store (which decides), then
@@ -273,6 +330,9 @@ impl Jobs {
 
     /// Ask a job running in this process to stop.
     fn signal_cancel(&self, id: &str) {
+        if let Some(shared) = &self.shared {
+            shared.signal_cancel(id);
+        }
         if let Some(token) = self.lock_running().get(id) {
             token.cancel();
         }
@@ -285,6 +345,9 @@ impl Jobs {
     /// Stop taking jobs: the dispatcher returns, claims stop retrying.
     pub fn stop(&self) {
         self.stopping.send_replace(true);
+        if let Some(shared) = &self.shared {
+            shared.stop();
+        }
     }
 
     fn is_stopping(&self) -> bool {
@@ -294,6 +357,9 @@ impl Jobs {
     /// Take ids from the queue and run them, `workers` at a time, until
     /// [`Self::stop`]. Returns when no new job will start.
     pub async fn dispatch(self: Arc<Self>) {
+        if let Some(shared) = &self.shared {
+            return shared.clone().dispatch().await;
+        }
         let mut stop = self.stopping.subscribe();
         loop {
             let permit = tokio::select! {
@@ -320,6 +386,9 @@ impl Jobs {
 
     /// Wait until no job runs, or `grace` has passed; true if none runs.
     pub async fn drain(&self, grace: Duration) -> bool {
+        if let Some(shared) = &self.shared {
+            return shared.drain(grace).await;
+        }
         let all = u32::try_from(self.workers).unwrap_or(u32::MAX);
         tokio::time::timeout(grace, self.busy.acquire_many(all))
             .await
@@ -331,6 +400,9 @@ impl Jobs {
     /// outcome can no longer be stored over the queued row). Returns how
     /// many were put back.
     pub async fn requeue_running(&self) -> Result<usize, StoreError> {
+        if let Some(shared) = &self.shared {
+            return shared.requeue_running().await;
+        }
         let ids: Vec<String> = self.lock_running().keys().cloned().collect();
         let requeued = store_call(&self.store, move |s| s.requeue_drained(&ids)).await?;
         for token in self.lock_running().values() {
@@ -357,7 +429,7 @@ impl Jobs {
         let sink = Arc::new(ProgressSink::new());
         let writer = tokio::spawn(sink.clone().write(self.store.clone(), id.clone()));
         let started = Instant::now();
-        let mut rx = self.start(job.request, &token, &sink);
+        let mut rx = self.start(job.kind, job.request, &token, &sink);
         let (outcome, timed_out) = self.outcome(&mut rx, &token).await;
         // No progress write may land after the outcome.
         sink.close();
@@ -389,12 +461,18 @@ impl Jobs {
     }
 
     /// Run the job on a blocking thread; a panic is caught and sent as the outcome.
-    fn start(&self, request: String, token: &CancelToken, sink: &Arc<ProgressSink>) -> RunReceiver {
+    fn start(
+        &self,
+        kind: JobKind,
+        request: String,
+        token: &CancelToken,
+        sink: &Arc<ProgressSink>,
+    ) -> RunReceiver {
         let (tx, rx) = oneshot::channel();
         let (runner, token, sink) = (self.runner.clone(), token.clone(), sink.clone());
         tokio::task::spawn_blocking(move || {
             let outcome = catch_unwind(AssertUnwindSafe(|| {
-                runner(&request, &|p| sink.offer(p), &token)
+                run_whole(runner.as_ref(), kind, &request, &|p| sink.offer(p), &token)
             }));
             let _ = tx.send(outcome);
         });
@@ -467,19 +545,6 @@ impl Jobs {
 
 /// The outcome of one run, panics caught.
 type RunReceiver = oneshot::Receiver<std::thread::Result<Result<serde_json::Value, JobError>>>;
-
-/// A failed operation as stored in the job's `error`, with the status the
-/// same failure gets as a synchronous answer.
-fn operation_error(e: &OperationError) -> JobError {
-    JobError {
-        errors: match e {
-            OperationError::Input(input) => input.field_errors().to_vec(),
-            _ => Vec::new(),
-        },
-        message: e.to_string(),
-        status: Some(operation_status(e).as_u16()),
-    }
-}
 
 /// The latest progress of a running job: the optimiser (from any of its
 /// threads) overwrites it, [`ProgressSink::write`] stores it at most every
@@ -562,33 +627,8 @@ mod tests {
     use crate::service::sqlite::{SqliteStore, TempDb};
     use crate::service::store::{Cancelled, Inserted, JobKind, JobRecord, JobStatus, NewJob};
 
-    /// A stand-in: `{"panic": true}` panics, `{"spin": true}` runs until
-    /// cancelled, `{"sleep_ms": t}` waits t ms first, `{"progress": n}`
-    /// reports n times over about 300 ms; its answer says how long it ran.
     fn stand_in() -> Runner {
-        Arc::new(
-            |request: &str, progress: &(dyn Fn(Progress) + Sync), cancel: &CancelToken| {
-                let started = Instant::now();
-                let v: serde_json::Value = serde_json::from_str(request).unwrap();
-                std::thread::sleep(Duration::from_millis(v["sleep_ms"].as_u64().unwrap_or(0)));
-                if v["panic"] == true {
-                    panic!("stand-in optimiser panics on purpose");
-                }
-                if v["spin"] == true {
-                    while !cancel.is_cancelled() {
-                        std::thread::sleep(Duration::from_millis(5));
-                    }
-                    return Ok(serde_json::json!({"partial": true}));
-                }
-                let n = v["progress"].as_u64().unwrap_or(0);
-                for i in 0..n {
-                    progress(Progress::simple(i as f64 / n as f64, i, Some(1.0)));
-                    std::thread::sleep(Duration::from_micros(300_000 / n));
-                }
-                let run_ms = started.elapsed().as_millis() as u64;
-                Ok(serde_json::json!({"done": request, "run_ms": run_ms}))
-            },
-        )
+        Arc::new(crate::service::work::stand_in::StandIn)
     }
 
     fn start_on(
