@@ -162,6 +162,8 @@ const LINES_PLAN: &[(&str, u16)] = &[
     ("cancelLine", 200),
     ("cancelLine", 404),
     ("cancelLine", 409),
+    // A line's id is not an optimisation's.
+    ("getOptimisation", 404),
 ];
 
 /// `failed_job_answers_match_the_contract`.

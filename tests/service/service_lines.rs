@@ -99,14 +99,11 @@ fn a_csv_span_table_is_the_same_line_as_its_json() {
     let a = post_line(&server, csv, "text/csv");
     assert_eq!(a.status, 202, "{}", a.body);
     let href = a.header("location").unwrap().to_string();
-    // The stored request is the line as JSON: two spans, one computation.
-    let job = server.get(&href).json();
-    assert_eq!(job["status"], "queued", "{job}");
     let cancelled = server.delete(&href);
     assert_eq!(cancelled.status, 200, "{}", cancelled.body);
-    // The same table under an idempotency key, sent again as its JSON twin,
-    // is another request: the key names a CSV line and a JSON one differently
-    // only if they differ as lines.
+    // The same table again under one idempotency key is the same job; another
+    // table under that key is refused. The stored request is the line as
+    // JSON, so its JSON twin under the key is the same job too.
     let keyed = |body: &str, ct: &str| {
         server.send(
             "POST",
@@ -125,6 +122,14 @@ fn a_csv_span_table_is_the_same_line_as_its_json() {
         "text/csv",
     );
     assert_eq!(other.status, 422, "{}", other.body);
+    let twin = json!({
+        "spans": [
+            {"id": "A1", "length_m": 372, "tension": {"rts_percent": 20}, "conductor": "acsr-240-40"},
+            {"id": "A2", "length_m": 372, "tension": {"rts_percent": 20}, "conductor": "acsr-240-40"},
+        ]
+    });
+    let as_json = keyed(&twin.to_string(), "application/json");
+    assert_eq!(as_json.header("idempotent-replayed"), Some("true"), "{}", as_json.body);
     server.delete(first.header("location").unwrap());
 }
 
