@@ -10,11 +10,11 @@ use std::io::Read;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use stockbridge::operations::catalog::{catalog_json, catalog_text, CatalogKind};
+use stockbridge::operations::line::PreparedLine;
 use stockbridge::operations::{
     self, OperationError, Prepare, PreparedIdentify, PreparedImpedance, PreparedModes,
     PreparedOptimisation, PreparedResponse, ResponseOutputs,
 };
-use stockbridge::operations::line::PreparedLine;
 use stockbridge::optimise::control::{CancelToken, Progress};
 
 #[derive(Parser)]
@@ -288,7 +288,10 @@ fn line_command(line: &str, settings: Option<PathBuf>, format: LineFormat) -> Re
         None => None,
     };
     let is_csv = line.to_lowercase().ends_with(".csv")
-        || !text.trim_start_matches('\u{feff}').trim_start().starts_with('{');
+        || !text
+            .trim_start_matches('\u{feff}')
+            .trim_start()
+            .starts_with('{');
     let prepared = if is_csv {
         PreparedLine::from_csv(&text, settings.as_deref())
     } else if settings.is_some() {
@@ -300,9 +303,10 @@ fn line_command(line: &str, settings: Option<PathBuf>, format: LineFormat) -> Re
     let bar = progress_bar();
     let on_progress = |p: Progress| {
         bar.set_position((p.fraction * 1000.0) as u64);
-        let spans = p.spans.as_ref().map_or(String::new(), |s| {
-            format!("spans {}/{}, ", s.done, s.total)
-        });
+        let spans = p
+            .spans
+            .as_ref()
+            .map_or(String::new(), |s| format!("spans {}/{}, ", s.done, s.total));
         let eta = p
             .eta_s
             .map_or(String::new(), |s| format!(", about {s:.0} s left"));

@@ -36,7 +36,10 @@ const SPAN_FIELDS: &[&str] = &[
 
 /// The fields of a single-span case a line's shared settings may not have.
 const NOT_SHARED: &[(&str, &str)] = &[
-    ("span", "a line gives its spans in `spans`, each with its length and tension"),
+    (
+        "span",
+        "a line gives its spans in `spans`, each with its length and tension",
+    ),
     (
         "dampers",
         "a line is designed, not checked: name the candidate dampers in search.dampers",
@@ -145,9 +148,9 @@ impl LineRequest {
             } else {
                 None
             }
-        } else if added_tension.is_some_and(|k| {
-            path == &format!("search.scenarios.tension_rts_percent[{k}]")
-        }) {
+        } else if added_tension
+            .is_some_and(|k| path == &format!("search.scenarios.tension_rts_percent[{k}]"))
+        {
             Some("tension".to_string())
         } else {
             None
@@ -251,7 +254,11 @@ pub fn parse_line(json: &str) -> Result<LineRequest, InputError> {
 }
 
 /// The shared settings may not carry a single span's own fields.
-pub(crate) fn check_shared(shared: &Map<String, Value>, prefix: &str, errors: &mut Vec<FieldError>) {
+pub(crate) fn check_shared(
+    shared: &Map<String, Value>,
+    prefix: &str,
+    errors: &mut Vec<FieldError>,
+) {
     for (field, why) in NOT_SHARED {
         if shared.contains_key(*field) {
             errors.push(FieldError::new(format!("{prefix}{field}"), *why));
@@ -302,7 +309,10 @@ fn json_spans(list: Vec<Value>, errors: &mut Vec<FieldError>) -> Vec<LineSpan> {
             Some(Value::String(s)) => Some(s),
             Some(Value::Number(n)) => Some(n.to_string()),
             None => {
-                errors.push(FieldError::new(format!("{at}.id"), "missing: every span has an id"));
+                errors.push(FieldError::new(
+                    format!("{at}.id"),
+                    "missing: every span has an id",
+                ));
                 None
             }
             Some(other) => {

@@ -94,7 +94,10 @@ struct Columns {
 
 /// Read a CSV span table, with the shared settings (JSON, as an
 /// optimisation request without its `span`) when given.
-pub fn parse_line_csv(csv_text: &str, settings_json: Option<&str>) -> Result<LineRequest, InputError> {
+pub fn parse_line_csv(
+    csv_text: &str,
+    settings_json: Option<&str>,
+) -> Result<LineRequest, InputError> {
     let mut errors = Vec::new();
     let (mut shared, one_model_for_line) = match settings_json {
         None => (Map::new(), false),
@@ -146,7 +149,10 @@ pub fn parse_line_csv(csv_text: &str, settings_json: Option<&str>) -> Result<Lin
             Ok(false) => break,
             Ok(true) => {}
             Err(e) => {
-                errors.push(FieldError::new(format!("row {row}"), format!("not CSV: {e}")));
+                errors.push(FieldError::new(
+                    format!("row {row}"),
+                    format!("not CSV: {e}"),
+                ));
                 break;
             }
         }
@@ -295,10 +301,7 @@ fn columns(
                 if let Some(t) = TENSION_COLUMNS.iter().find(|t| t.header == other) {
                     tensions.push((i, t));
                 } else if other.is_empty() {
-                    assumptions.push(format!(
-                        "CSV: column {} has no header: ignored",
-                        i + 1
-                    ));
+                    assumptions.push(format!("CSV: column {} has no header: ignored", i + 1));
                 } else {
                     assumptions.push(format!(
                         "CSV: column \"{other}\" is not a span field ({}, {}): ignored",
@@ -319,7 +322,10 @@ fn columns(
         *slot = Some(i);
     }
     if c.id.is_none() {
-        errors.push(FieldError::new("column id", "missing: every span has an id"));
+        errors.push(FieldError::new(
+            "column id",
+            "missing: every span has an id",
+        ));
     }
     match lengths.as_slice() {
         [] => errors.push(FieldError::new(
@@ -386,7 +392,11 @@ fn columns(
                 "CSV: column {} in {} taken as {} (× {})",
                 t.header,
                 t.unit_words,
-                if t.si.0 == "newtons" { "newtons" } else { "metres" },
+                if t.si.0 == "newtons" {
+                    "newtons"
+                } else {
+                    "metres"
+                },
                 t.si.1
             ));
         }
@@ -441,7 +451,12 @@ fn read_row(
         }
     };
     let id_col = c.id?;
-    let id = ids.check(cell(id_col).to_string(), &at(id_col), &format!("row {row}"), errors);
+    let id = ids.check(
+        cell(id_col).to_string(),
+        &at(id_col),
+        &format!("row {row}"),
+        errors,
+    );
     let mut span = Map::new();
     if let Some((i, feet)) = c.length {
         if let Some(v) = number(i, errors) {
@@ -469,7 +484,10 @@ fn read_row(
             }
             Err(_) => errors.push(FieldError::new(
                 at(i),
-                format!("a terrain category is a whole number 1 to 4, got \"{}\"", cell(i)),
+                format!(
+                    "a terrain category is a whole number 1 to 4, got \"{}\"",
+                    cell(i)
+                ),
             )),
         }
     }
@@ -486,7 +504,10 @@ fn read_row(
         .map(cell)
         .filter(|s| !s.is_empty())
         .map(|s| Value::String(s.to_string()));
-    if let Some(i) = c.conductor.filter(|_| conductor.is_none() && !shared_conductor) {
+    if let Some(i) = c
+        .conductor
+        .filter(|_| conductor.is_none() && !shared_conductor)
+    {
         errors.push(FieldError::new(
             at(i),
             "empty, and the settings name no conductor: give the conductor's id",

@@ -76,7 +76,10 @@ impl Prepare for PreparedLine {
         let mut worst: Option<Cost> = None;
         for p in &self.prepared {
             let c = p.cost(threads)?;
-            if worst.as_ref().is_none_or(|w| c.memory_bytes > w.memory_bytes) {
+            if worst
+                .as_ref()
+                .is_none_or(|w| c.memory_bytes > w.memory_bytes)
+            {
                 worst = Some(c);
             }
         }
@@ -299,7 +302,11 @@ impl PreparedLine {
             .iter()
             .map(|t| {
                 let v = results.get(&t.key).ok_or_else(|| {
-                    compute(format!("no result for task {} (spans {})", t.key, t.span_ids.join(", ")))
+                    compute(format!(
+                        "no result for task {} (spans {})",
+                        t.key,
+                        t.span_ids.join(", ")
+                    ))
                 })?;
                 TaskAnswer::read(v).map_err(|e| compute(format!("task {}: {e}", t.key)))
             })
@@ -366,9 +373,8 @@ struct AddedTension {
 /// tension (to name it as the span's tension).
 fn span_request(case: &str) -> Result<(String, Option<AddedTension>), (InputError, Option<usize>)> {
     let first = PreparedOptimisation::from_json(case).map_err(|e| (input_error(e), None))?;
-    let mut value: Value = serde_json::from_str(case).map_err(|e| {
-        (InputError::Malformed(e.to_string()), None)
-    })?;
+    let mut value: Value =
+        serde_json::from_str(case).map_err(|e| (InputError::Malformed(e.to_string()), None))?;
     let Some(list) = value
         .pointer_mut("/search/scenarios/tension_rts_percent")
         .and_then(Value::as_array_mut)
@@ -426,10 +432,10 @@ fn line_candidates(line: &LineRequest, errors: &mut Vec<FieldError>) -> Option<V
                     value: v.clone(),
                     name: match v {
                         Value::String(id) => id.clone(),
-                        other => other
-                            .get("id")
-                            .and_then(Value::as_str)
-                            .map_or(format!("search.dampers[{k}] (given inline)"), str::to_string),
+                        other => other.get("id").and_then(Value::as_str).map_or(
+                            format!("search.dampers[{k}] (given inline)"),
+                            str::to_string,
+                        ),
                     },
                 })
                 .collect(),
@@ -467,7 +473,10 @@ fn names(line: &LineRequest, members: &[usize]) -> String {
 
 fn dedup(errors: Vec<FieldError>) -> Vec<FieldError> {
     let mut seen = std::collections::HashSet::new();
-    errors.into_iter().filter(|e| seen.insert(e.clone())).collect()
+    errors
+        .into_iter()
+        .filter(|e| seen.insert(e.clone()))
+        .collect()
 }
 
 /// FNV-1a, 64 bits, as 16 hex digits: a stable digest of a task's request
@@ -641,7 +650,13 @@ fn one_model(names: &[String], per: &[Vec<SpanRow>]) -> (usize, OneModel) {
         .min_by_key(|&k| (outcomes[k].total_dampers, k));
     let rows_from = chosen.unwrap_or_else(|| {
         (0..outcomes.len())
-            .min_by_key(|&k| (outcomes[k].not_protected.len(), outcomes[k].total_dampers, k))
+            .min_by_key(|&k| {
+                (
+                    outcomes[k].not_protected.len(),
+                    outcomes[k].total_dampers,
+                    k,
+                )
+            })
             .unwrap_or(0)
     });
     let mut words = match chosen {
@@ -758,9 +773,8 @@ struct WorstView {
 
 impl TaskAnswer {
     fn read(v: &Value) -> Result<Self, String> {
-        TaskAnswer::deserialize(v).map_err(|_| {
-            "the result is neither an optimisation answer nor a failure".to_string()
-        })
+        TaskAnswer::deserialize(v)
+            .map_err(|_| "the result is neither an optimisation answer nor a failure".to_string())
     }
 
     fn row(&self, id: &str) -> SpanRow {
@@ -862,7 +876,8 @@ impl SpanRow {
 /// Decimals that print a value on a grid of `step` exactly (0.01 → 2).
 fn step_decimals(step: f64) -> usize {
     let mut d = 0;
-    while d < 6 && ((step * 10f64.powi(d as i32)).round() - step * 10f64.powi(d as i32)).abs() > 1e-9
+    while d < 6
+        && ((step * 10f64.powi(d as i32)).round() - step * 10f64.powi(d as i32)).abs() > 1e-9
     {
         d += 1;
     }
@@ -943,7 +958,13 @@ impl LineOutput {
             ]);
         }
         let widths: Vec<usize> = (0..8)
-            .map(|c| table.iter().map(|row| row[c].chars().count()).max().unwrap_or(0))
+            .map(|c| {
+                table
+                    .iter()
+                    .map(|row| row[c].chars().count())
+                    .max()
+                    .unwrap_or(0)
+            })
             .collect();
         for row in &table {
             let cells: Vec<String> = row
@@ -962,7 +983,11 @@ impl LineOutput {
             .collect();
         out.push_str(&format!(
             "Dampers on the protected spans: {} (total {})\n",
-            if models.is_empty() { "none".to_string() } else { models.join(", ") },
+            if models.is_empty() {
+                "none".to_string()
+            } else {
+                models.join(", ")
+            },
             s.dampers_total
         ));
         for n in &s.not_protected {

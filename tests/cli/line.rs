@@ -21,7 +21,11 @@ fn settings() -> Value {
 }
 
 /// Three spans, the first and the last equal.
-const SPANS: [(&str, f64, f64); 3] = [("S1", 160.0, 18.0), ("S2", 185.0, 18.0), ("S3", 160.0, 18.0)];
+const SPANS: [(&str, f64, f64); 3] = [
+    ("S1", 160.0, 18.0),
+    ("S2", 185.0, 18.0),
+    ("S3", 160.0, 18.0),
+];
 
 fn line_json() -> String {
     let mut v = settings();
@@ -89,7 +93,11 @@ fn each_row_is_the_single_span_optimise_answer_and_the_csv_twin_agrees() {
         let mut b = Vec::new();
         for d in design["dampers"].as_array().unwrap() {
             let x = d["distance_m"].as_f64().unwrap();
-            if d["end"] == "A" { a.push(x) } else { b.push(x) }
+            if d["end"] == "A" {
+                a.push(x)
+            } else {
+                b.push(x)
+            }
         }
         assert_eq!(distances(row, "a"), a);
         assert_eq!(distances(row, "b"), b);
@@ -103,7 +111,14 @@ fn each_row_is_the_single_span_optimise_answer_and_the_csv_twin_agrees() {
     let csv_path = temp_file("line.csv", &line_csv());
     let settings_path = temp_file("settings.json", &settings().to_string());
     let (ok, out, err) = stockbridge(
-        &["line", &csv_path, "--settings", &settings_path, "--format", "csv"],
+        &[
+            "line",
+            &csv_path,
+            "--settings",
+            &settings_path,
+            "--format",
+            "csv",
+        ],
         None,
     );
     assert!(ok, "{err}");
@@ -118,14 +133,29 @@ fn each_row_is_the_single_span_optimise_answer_and_the_csv_twin_agrees() {
         let record = record.unwrap();
         assert_eq!(&record[0], row["id"].as_str().unwrap());
         assert_eq!(&record[1], row["verdict"].as_str().unwrap());
-        assert_eq!(record[2].parse::<u64>().unwrap(), row["per_end"][0].as_u64().unwrap());
-        assert_eq!(record[3].parse::<u64>().unwrap(), row["per_end"][1].as_u64().unwrap());
+        assert_eq!(
+            record[2].parse::<u64>().unwrap(),
+            row["per_end"][0].as_u64().unwrap()
+        );
+        assert_eq!(
+            record[3].parse::<u64>().unwrap(),
+            row["per_end"][1].as_u64().unwrap()
+        );
         // Each end's distances in one cell, printed on the 0.01 m grid they lie on.
-        let printed: Vec<String> = distances(row, "a").iter().map(|d| format!("{d:.2}")).collect();
+        let printed: Vec<String> = distances(row, "a")
+            .iter()
+            .map(|d| format!("{d:.2}"))
+            .collect();
         assert_eq!(&record[4], printed.join(";"));
-        let printed: Vec<String> = distances(row, "b").iter().map(|d| format!("{d:.2}")).collect();
+        let printed: Vec<String> = distances(row, "b")
+            .iter()
+            .map(|d| format!("{d:.2}"))
+            .collect();
         assert_eq!(&record[5], printed.join(";"));
-        assert_eq!(record[7].parse::<f64>().unwrap(), row["worst_ratio"].as_f64().unwrap());
+        assert_eq!(
+            record[7].parse::<f64>().unwrap(),
+            row["worst_ratio"].as_f64().unwrap()
+        );
     }
 }
 
@@ -154,7 +184,10 @@ fn a_bad_table_exits_non_zero_naming_every_bad_row_before_computing() {
     assert!(err.contains("row 3, column length_m"), "{err}");
     // The number row is read only when the table reads: fix it and the
     // next problem is named at its row and column.
-    let csv_path = temp_file("bad2.csv", "id,length_m,rts_percent\nS1,160,18\nS3,160,150\n");
+    let csv_path = temp_file(
+        "bad2.csv",
+        "id,length_m,rts_percent\nS1,160,18\nS3,160,150\n",
+    );
     let (ok, _, err) = stockbridge(&["line", &csv_path, "--settings", &settings_path], None);
     assert!(!ok);
     assert!(err.contains("row 3, column rts_percent"), "{err}");

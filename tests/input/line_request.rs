@@ -110,7 +110,10 @@ fn units_in_csv_headers_equal_their_si_twins() {
     assert_eq!(tasks(&a), tasks(&b));
     // Pounds-force and H/w in feet likewise (NIST SP 811: 1 lbf = 4.4482216152605 N).
     let lbf = "id,length_m,tension_lbf\nA,300,4000\n";
-    let n = format!("id,length_m,tension_n\nA,300,{}\n", 4000.0 * 4.4482216152605);
+    let n = format!(
+        "id,length_m,tension_n\nA,300,{}\n",
+        4000.0 * 4.4482216152605
+    );
     assert_eq!(
         tasks(&PreparedLine::from_csv(lbf, Some(SETTINGS)).unwrap()),
         tasks(&PreparedLine::from_csv(&n, Some(SETTINGS)).unwrap())
@@ -134,7 +137,13 @@ fn what_exporters_do_is_read_as_the_plain_table() {
         let cells: Vec<String> = line
             .split(',')
             .enumerate()
-            .map(|(i, c)| if k > 0 && i == 0 { format!(" \"{c}\" ") } else { format!(" {c} ") })
+            .map(|(i, c)| {
+                if k > 0 && i == 0 {
+                    format!(" \"{c}\" ")
+                } else {
+                    format!(" {c} ")
+                }
+            })
             .collect();
         messy.push_str(&cells.join(","));
         messy.push_str("\r\n");
@@ -166,7 +175,10 @@ fn every_bad_csv_row_is_reported_at_once_with_its_row_and_column() {
         "row 6, column id",
         "row 7, column rts_percent",
     ] {
-        assert!(found.iter().any(|p| p == want), "{want} missing from {found:?}");
+        assert!(
+            found.iter().any(|p| p == want),
+            "{want} missing from {found:?}"
+        );
     }
     // Rows whose cells are numbers but not a real span are refused by the
     // single-span rules, at once with the others once the table reads.
@@ -199,7 +211,10 @@ fn every_bad_json_span_is_reported_at_once_with_its_path() {
     }"#;
     let found = paths(PreparedLine::from_json(line).err().unwrap());
     for want in ["spans[4].sag_m", "spans[5].id"] {
-        assert!(found.iter().any(|p| p == want), "{want} missing from {found:?}");
+        assert!(
+            found.iter().any(|p| p == want),
+            "{want} missing from {found:?}"
+        );
     }
     // With the shape right, each span's values are checked by the single-span rules.
     let line = r#"{
@@ -231,15 +246,16 @@ fn a_bad_span_has_the_single_span_optimisations_reason() {
     let single = r#"{"conductor": "acsr-240-40", "span": {"length_m": -3, "tension": {"rts_percent": 18}},
                     "search": {"max_per_end": 1, "particles": 4, "iterations": 1, "verify": false}}"#;
     let single = reasons(PreparedOptimisation::from_json(single).err().unwrap());
-    let line = format!(
-        r#"{{"conductor": "acsr-240-40",
-            "search": {{"max_per_end": 1, "particles": 4, "iterations": 1, "verify": false}},
-            "spans": [{{"id": "A", "length_m": -3, "tension": {{"rts_percent": 18}}}}]}}"#
-    );
-    let line = reasons(PreparedLine::from_json(&line).err().unwrap());
+    let line = r#"{"conductor": "acsr-240-40",
+            "search": {"max_per_end": 1, "particles": 4, "iterations": 1, "verify": false},
+            "spans": [{"id": "A", "length_m": -3, "tension": {"rts_percent": 18}}]}"#;
+    let line = reasons(PreparedLine::from_json(line).err().unwrap());
     assert_eq!(single.len(), 1);
     assert_eq!(single[0].0, "span.length_m");
-    assert_eq!(line, [("spans[0].length_m".to_string(), single[0].1.clone())]);
+    assert_eq!(
+        line,
+        [("spans[0].length_m".to_string(), single[0].1.clone())]
+    );
 }
 
 #[test]
@@ -249,8 +265,11 @@ fn a_csv_without_settings_needs_a_conductor_column() {
         .unwrap();
     assert_eq!(paths(e), ["column conductor"]);
     // With one, the optimiser's defaults are the settings.
-    let line = PreparedLine::from_csv("id,length_m,rts_percent,conductor\nA,300,18,acsr-240-40\n", None)
-        .unwrap();
+    let line = PreparedLine::from_csv(
+        "id,length_m,rts_percent,conductor\nA,300,18,acsr-240-40\n",
+        None,
+    )
+    .unwrap();
     assert_eq!(line.tasks().len(), 1);
     // An empty conductor cell with no shared conductor names its cell.
     let e = PreparedLine::from_csv(
@@ -264,9 +283,12 @@ fn a_csv_without_settings_needs_a_conductor_column() {
 
 #[test]
 fn a_csv_needs_an_id_a_length_and_exactly_one_tension() {
-    let e = PreparedLine::from_csv("name,span_m,tension_n,rts_percent\nA,300,18000,18\n", Some(SETTINGS))
-        .err()
-        .unwrap();
+    let e = PreparedLine::from_csv(
+        "name,span_m,tension_n,rts_percent\nA,300,18000,18\n",
+        Some(SETTINGS),
+    )
+    .err()
+    .unwrap();
     assert_eq!(
         paths(e),
         ["column id", "column length_m", "row 1, column rts_percent"]
@@ -283,14 +305,23 @@ fn a_line_holds_at_most_its_bound_of_spans() {
         r#"{{"conductor": "acsr-240-40", "spans": [{}]}}"#,
         many.join(",")
     );
-    assert_eq!(paths(PreparedLine::from_json(&line).err().unwrap()), ["spans"]);
+    assert_eq!(
+        paths(PreparedLine::from_json(&line).err().unwrap()),
+        ["spans"]
+    );
     let mut csv = String::from("id,length_m,rts_percent\n");
     for i in 0..=MAX_LINE_SPANS {
         csv.push_str(&format!("S{i},300,18\n"));
     }
-    assert_eq!(paths(PreparedLine::from_csv(&csv, Some(SETTINGS)).err().unwrap()), ["rows"]);
+    assert_eq!(
+        paths(PreparedLine::from_csv(&csv, Some(SETTINGS)).err().unwrap()),
+        ["rows"]
+    );
     let empty = r#"{"conductor": "acsr-240-40", "spans": []}"#;
-    assert_eq!(paths(PreparedLine::from_json(empty).err().unwrap()), ["spans"]);
+    assert_eq!(
+        paths(PreparedLine::from_json(empty).err().unwrap()),
+        ["spans"]
+    );
 }
 
 /// With shared scenario tensions, a span is judged at each and at its own.
@@ -347,7 +378,12 @@ fn one_model_for_line_gives_a_task_per_distinct_span_and_candidate() {
         .collect();
     assert_eq!(
         models,
-        [r#"["thesis-4r"]"#, r#"["rte-z5"]"#, r#"["thesis-4r"]"#, r#"["rte-z5"]"#]
+        [
+            r#"["thesis-4r"]"#,
+            r#"["rte-z5"]"#,
+            r#"["thesis-4r"]"#,
+            r#"["rte-z5"]"#
+        ]
     );
     // A mass split has no one model to compare.
     let split = r#"{
@@ -381,5 +417,8 @@ fn a_us_line_names_its_us_fields() {
 fn a_line_request_refuses_a_single_spans_fields() {
     let line = r#"{"conductor": "acsr-240-40", "span": {"length_m": 300, "tension": {"rts_percent": 18}},
                   "dampers": [], "spans": [{"id": "A", "length_m": 300, "tension": {"rts_percent": 18}}]}"#;
-    assert_eq!(paths(PreparedLine::from_json(line).err().unwrap()), ["span", "dampers"]);
+    assert_eq!(
+        paths(PreparedLine::from_json(line).err().unwrap()),
+        ["span", "dampers"]
+    );
 }

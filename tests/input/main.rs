@@ -10,6 +10,7 @@ mod input_proptest;
 mod input_units;
 mod input_validation;
 mod line_request;
+mod line_run;
 mod measured_damper_input;
 mod operations_proptest;
 mod response_answer;
