@@ -42,8 +42,12 @@ pub struct SpanTask {
 pub struct PreparedLine {
     canonical: String,
     tasks: Vec<SpanTask>,
-    /// Each task prepared, parallel to `tasks` (for its cost).
-    prepared: Vec<PreparedOptimisation>,
+    /// The task whose model holds the most memory (on one thread), for
+    /// [`Prepare::cost`]: a line runs one task at a time. Only that one is
+    /// kept, so a long line does not hold every span's problem.
+    largest: Option<PreparedOptimisation>,
+    /// The most dampers per end any task searches.
+    max_per_end: Option<usize>,
     /// Per span: its id, and its distinct span's index.
     spans: Vec<(String, usize)>,
     /// Per distinct span, the task of each candidate (one, without `one_model_for_line`).
@@ -62,30 +66,17 @@ impl Prepare for PreparedLine {
     fn damper_counts(&self) -> DamperCounts {
         DamperCounts {
             per_end: [0, 0],
-            search_max_per_end: self
-                .prepared
-                .iter()
-                .filter_map(|p| p.damper_counts().search_max_per_end)
-                .max(),
+            search_max_per_end: self.max_per_end,
         }
     }
 
     /// The memory of its largest task (tasks run one at a time); the time is
     /// a job's own limit.
     fn cost(&self, threads: usize) -> Result<Cost, OperationError> {
-        let mut worst: Option<Cost> = None;
-        for p in &self.prepared {
-            let c = p.cost(threads)?;
-            if worst
-                .as_ref()
-                .is_none_or(|w| c.memory_bytes > w.memory_bytes)
-            {
-                worst = Some(c);
-            }
-        }
-        let mut c = worst.ok_or_else(|| {
-            OperationError::Compute(ComputeFailure::Search("a line without tasks".into()))
-        })?;
+        let mut c = match &self.largest {
+            Some(p) => p.cost(threads)?,
+            None => return Err(compute("a line without tasks".into())),
+        };
         c.drivers = format!(
             "{} computations for {} spans, one at a time; the largest: {}",
             self.tasks.len(),
@@ -173,7 +164,8 @@ impl PreparedLine {
             return Err(OperationError::Input(InputError::Invalid(dedup(errors))));
         }
         let mut tasks = Vec::new();
-        let mut prepared = Vec::new();
+        let mut largest: Option<(f64, PreparedOptimisation)> = None;
+        let mut max_per_end = None;
         let mut task_of = Vec::new();
         let mut keys: HashMap<String, String> = HashMap::new();
         for ((_, members), per_candidate) in distinct.iter().zip(requests) {
@@ -200,7 +192,11 @@ impl PreparedLine {
                     request,
                     span_ids: members.iter().map(|&i| line.spans[i].id.clone()).collect(),
                 });
-                prepared.push(p);
+                max_per_end = max_per_end.max(p.damper_counts().search_max_per_end);
+                let bytes = p.cost(1)?.memory_bytes;
+                if largest.as_ref().is_none_or(|(b, _)| bytes > *b) {
+                    largest = Some((bytes, p));
+                }
             }
             task_of.push(of);
         }
@@ -214,7 +210,8 @@ impl PreparedLine {
         Ok(PreparedLine {
             canonical,
             tasks,
-            prepared,
+            largest: largest.map(|(_, p)| p),
+            max_per_end,
             spans,
             task_of,
             candidates: candidates.map(|c| c.into_iter().map(|c| c.name).collect()),
