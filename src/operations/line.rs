@@ -42,8 +42,12 @@ pub struct SpanTask {
 pub struct PreparedLine {
     canonical: String,
     tasks: Vec<SpanTask>,
-    /// Each task prepared, parallel to `tasks` (for its cost).
-    prepared: Vec<PreparedOptimisation>,
+    /// The task whose model holds the most memory (on one thread), for
+    /// [`Prepare::cost`]: a line runs one task at a time. Only that one is
+    /// kept, so a long line does not hold every span's problem.
+    largest: Option<PreparedOptimisation>,
+    /// The most dampers per end any task searches.
+    max_per_end: Option<usize>,
     /// Per span: its id, and its distinct span's index.
     spans: Vec<(String, usize)>,
     /// Per distinct span, the task of each candidate (one, without `one_model_for_line`).
@@ -62,27 +66,17 @@ impl Prepare for PreparedLine {
     fn damper_counts(&self) -> DamperCounts {
         DamperCounts {
             per_end: [0, 0],
-            search_max_per_end: self
-                .prepared
-                .iter()
-                .filter_map(|p| p.damper_counts().search_max_per_end)
-                .max(),
+            search_max_per_end: self.max_per_end,
         }
     }
 
     /// The memory of its largest task (tasks run one at a time); the time is
     /// a job's own limit.
     fn cost(&self, threads: usize) -> Result<Cost, OperationError> {
-        let mut worst: Option<Cost> = None;
-        for p in &self.prepared {
-            let c = p.cost(threads)?;
-            if worst.as_ref().is_none_or(|w| c.memory_bytes > w.memory_bytes) {
-                worst = Some(c);
-            }
-        }
-        let mut c = worst.ok_or_else(|| {
-            OperationError::Compute(ComputeFailure::Search("a line without tasks".into()))
-        })?;
+        let mut c = match &self.largest {
+            Some(p) => p.cost(threads)?,
+            None => return Err(compute("a line without tasks".into())),
+        };
         c.drivers = format!(
             "{} computations for {} spans, one at a time; the largest: {}",
             self.tasks.len(),
@@ -170,7 +164,8 @@ impl PreparedLine {
             return Err(OperationError::Input(InputError::Invalid(dedup(errors))));
         }
         let mut tasks = Vec::new();
-        let mut prepared = Vec::new();
+        let mut largest: Option<(f64, PreparedOptimisation)> = None;
+        let mut max_per_end = None;
         let mut task_of = Vec::new();
         let mut keys: HashMap<String, String> = HashMap::new();
         for ((_, members), per_candidate) in distinct.iter().zip(requests) {
@@ -197,7 +192,11 @@ impl PreparedLine {
                     request,
                     span_ids: members.iter().map(|&i| line.spans[i].id.clone()).collect(),
                 });
-                prepared.push(p);
+                max_per_end = max_per_end.max(p.damper_counts().search_max_per_end);
+                let bytes = p.cost(1)?.memory_bytes;
+                if largest.as_ref().is_none_or(|(b, _)| bytes > *b) {
+                    largest = Some((bytes, p));
+                }
             }
             task_of.push(of);
         }
@@ -211,7 +210,8 @@ impl PreparedLine {
         Ok(PreparedLine {
             canonical,
             tasks,
-            prepared,
+            largest: largest.map(|(_, p)| p),
+            max_per_end,
             spans,
             task_of,
             candidates: candidates.map(|c| c.into_iter().map(|c| c.name).collect()),
@@ -299,7 +299,11 @@ impl PreparedLine {
             .iter()
             .map(|t| {
                 let v = results.get(&t.key).ok_or_else(|| {
-                    compute(format!("no result for task {} (spans {})", t.key, t.span_ids.join(", ")))
+                    compute(format!(
+                        "no result for task {} (spans {})",
+                        t.key,
+                        t.span_ids.join(", ")
+                    ))
                 })?;
                 TaskAnswer::read(v).map_err(|e| compute(format!("task {}: {e}", t.key)))
             })
@@ -366,9 +370,8 @@ struct AddedTension {
 /// tension (to name it as the span's tension).
 fn span_request(case: &str) -> Result<(String, Option<AddedTension>), (InputError, Option<usize>)> {
     let first = PreparedOptimisation::from_json(case).map_err(|e| (input_error(e), None))?;
-    let mut value: Value = serde_json::from_str(case).map_err(|e| {
-        (InputError::Malformed(e.to_string()), None)
-    })?;
+    let mut value: Value =
+        serde_json::from_str(case).map_err(|e| (InputError::Malformed(e.to_string()), None))?;
     let Some(list) = value
         .pointer_mut("/search/scenarios/tension_rts_percent")
         .and_then(Value::as_array_mut)
@@ -426,10 +429,10 @@ fn line_candidates(line: &LineRequest, errors: &mut Vec<FieldError>) -> Option<V
                     value: v.clone(),
                     name: match v {
                         Value::String(id) => id.clone(),
-                        other => other
-                            .get("id")
-                            .and_then(Value::as_str)
-                            .map_or(format!("search.dampers[{k}] (given inline)"), str::to_string),
+                        other => other.get("id").and_then(Value::as_str).map_or(
+                            format!("search.dampers[{k}] (given inline)"),
+                            str::to_string,
+                        ),
                     },
                 })
                 .collect(),
@@ -467,7 +470,10 @@ fn names(line: &LineRequest, members: &[usize]) -> String {
 
 fn dedup(errors: Vec<FieldError>) -> Vec<FieldError> {
     let mut seen = std::collections::HashSet::new();
-    errors.into_iter().filter(|e| seen.insert(e.clone())).collect()
+    errors
+        .into_iter()
+        .filter(|e| seen.insert(e.clone()))
+        .collect()
 }
 
 /// FNV-1a, 64 bits, as 16 hex digits: a stable digest of a task's request
@@ -642,7 +648,13 @@ fn one_model(names: &[String], per: &[Vec<SpanRow>]) -> (usize, OneModel) {
         .min_by_key(|&k| (outcomes[k].total_dampers, k));
     let rows_from = chosen.unwrap_or_else(|| {
         (0..outcomes.len())
-            .min_by_key(|&k| (outcomes[k].not_protected.len(), outcomes[k].total_dampers, k))
+            .min_by_key(|&k| {
+                (
+                    outcomes[k].not_protected.len(),
+                    outcomes[k].total_dampers,
+                    k,
+                )
+            })
             .unwrap_or(0)
     });
     let mut words = match chosen {
@@ -759,9 +771,8 @@ struct WorstView {
 
 impl TaskAnswer {
     fn read(v: &Value) -> Result<Self, String> {
-        TaskAnswer::deserialize(v).map_err(|_| {
-            "the result is neither an optimisation answer nor a failure".to_string()
-        })
+        TaskAnswer::deserialize(v)
+            .map_err(|_| "the result is neither an optimisation answer nor a failure".to_string())
     }
 
     fn row(&self, id: &str) -> SpanRow {
@@ -863,7 +874,8 @@ impl SpanRow {
 /// Decimals that print a value on a grid of `step` exactly (0.01 → 2).
 fn step_decimals(step: f64) -> usize {
     let mut d = 0;
-    while d < 6 && ((step * 10f64.powi(d as i32)).round() - step * 10f64.powi(d as i32)).abs() > 1e-9
+    while d < 6
+        && ((step * 10f64.powi(d as i32)).round() - step * 10f64.powi(d as i32)).abs() > 1e-9
     {
         d += 1;
     }
@@ -955,7 +967,13 @@ impl LineOutput {
             ]);
         }
         let widths: Vec<usize> = (0..8)
-            .map(|c| table.iter().map(|row| row[c].chars().count()).max().unwrap_or(0))
+            .map(|c| {
+                table
+                    .iter()
+                    .map(|row| row[c].chars().count())
+                    .max()
+                    .unwrap_or(0)
+            })
             .collect();
         for row in &table {
             let cells: Vec<String> = row
@@ -974,7 +992,11 @@ impl LineOutput {
             .collect();
         out.push_str(&format!(
             "Dampers on the protected spans: {} (total {})\n",
-            if models.is_empty() { "none".to_string() } else { models.join(", ") },
+            if models.is_empty() {
+                "none".to_string()
+            } else {
+                models.join(", ")
+            },
             s.dampers_total
         ));
         for n in &s.not_protected {
