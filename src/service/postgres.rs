@@ -44,7 +44,6 @@ use std::sync::Arc;
 use std::time::Duration;
 use tokio::sync::Notify;
 use tokio_postgres::error::SqlState;
-use tokio_postgres::types::ToSql;
 use tokio_postgres::{AsyncMessage, GenericClient, NoTls, Row};
 
 /// The first key of every advisory lock this store takes ("SB").
@@ -1150,11 +1149,11 @@ impl PgStore {
 
     /// Run a raw statement (tests).
     #[cfg(test)]
-    pub(crate) fn execute(&self, sql: &str, params: Vec<Box<dyn ToSql + Send + Sync>>) -> Result<u64, StoreError> {
+    pub(crate) fn execute(&self, sql: &str, params: Vec<Box<dyn tokio_postgres::types::ToSql + Send + Sync>>) -> Result<u64, StoreError> {
         let (pool, sql) = (self.pool(), sql.to_string());
         self.block(async move {
-            let refs: Vec<&(dyn ToSql + Sync)> =
-                params.iter().map(|p| p.as_ref() as &(dyn ToSql + Sync)).collect();
+            let refs: Vec<&(dyn tokio_postgres::types::ToSql + Sync)> =
+                params.iter().map(|p| p.as_ref() as &(dyn tokio_postgres::types::ToSql + Sync)).collect();
             client(&pool).await?.execute(&sql, &refs).await.map_err(db)
         })
     }

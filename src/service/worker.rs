@@ -243,8 +243,31 @@ impl Jobs {
     /// database at the last submission or look).
     pub(crate) fn queue_depth(&self) -> usize {
         match &self.shared {
-            Some(_) => self.shared_depth.load(Ordering::Relaxed),
+            Some(shared) => self.shared_queued(shared),
             None => self.queue.lock().ids.len(),
+        }
+    }
+
+    /// Queued jobs in the shared store now (the last count if it cannot
+    /// be read: the store's own errors are told where it is written).
+    fn shared_queued(&self, shared: &Shared) -> usize {
+        let store = shared.store.clone();
+        let count = || store.queued_count();
+        let queued = match tokio::runtime::Handle::try_current() {
+            Ok(h) if h.runtime_flavor() == tokio::runtime::RuntimeFlavor::MultiThread => {
+                tokio::task::block_in_place(count)
+            }
+            _ => count(),
+        };
+        match queued {
+            Ok(n) => {
+                self.shared_depth.store(n, Ordering::Relaxed);
+                n
+            }
+            Err(e) => {
+                tracing::warn!(error = %e, "counting queued jobs");
+                self.shared_depth.load(Ordering::Relaxed)
+            }
         }
     }
 
@@ -269,30 +292,7 @@ impl Jobs {
     /// (every replica's), plus this replica's submissions still committing;
     /// replicas submitting at the same instant may each take the last place.
     pub(crate) fn reserve(&self) -> Option<Slot<'_>> {
-        let waiting = match &self.shared {
-            Some(shared) => {
-                let store = shared.store.clone();
-                let count = || store.queued_count();
-                let queued = match tokio::runtime::Handle::try_current() {
-                    Ok(h) if h.runtime_flavor() == tokio::runtime::RuntimeFlavor::MultiThread => {
-                        tokio::task::block_in_place(count)
-                    }
-                    _ => count(),
-                };
-                match queued {
-                    Ok(n) => {
-                        self.shared_depth.store(n, Ordering::Relaxed);
-                        n
-                    }
-                    Err(e) => {
-                        // The insert will tell the client about the store.
-                        tracing::warn!(error = %e, "counting queued jobs");
-                        self.shared_depth.load(Ordering::Relaxed)
-                    }
-                }
-            }
-            None => self.queue.lock().ids.len(),
-        };
+        let waiting = self.queue_depth();
         let mut q = self.queue.lock();
         if waiting + q.reserved >= self.queue.capacity {
             return None;

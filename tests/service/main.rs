@@ -14,4 +14,5 @@ mod service_hostile;
 mod service_identify;
 mod service_jobs;
 mod service_openapi;
+mod service_replicas;
 mod service_store;

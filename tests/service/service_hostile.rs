@@ -330,6 +330,9 @@ fn a_long_input_is_echoed_clipped() {
 
 #[test]
 fn a_locked_store_answers_in_our_words_and_logs_the_backend_text() {
+    if sqlite_only("a_locked_store_answers_in_our_words_and_logs_the_backend_text") {
+        return;
+    }
     let dir = TempDir::new();
     let server = Server::start(&dir, &[]);
     // In WAL mode readers go on under an exclusive lock; a submission must write.

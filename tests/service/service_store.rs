@@ -177,6 +177,9 @@ fn serve_refuses_bad_store_flags_naming_them() {
 /// and re-run the first one's live jobs; it now refuses, naming the file.
 #[test]
 fn a_second_server_on_the_same_database_refuses_to_start() {
+    if sqlite_only("a_second_server_on_the_same_database_refuses_to_start") {
+        return;
+    }
     let dir = TempDir::new();
     let db = dir.0.join("jobs.sqlite");
     let mut first = Server::start_on(&db, &[], &[]);
@@ -195,6 +198,9 @@ fn a_second_server_on_the_same_database_refuses_to_start() {
 /// padding); they are stored as canonical JSON.
 #[test]
 fn padded_submissions_are_stored_compactly() {
+    if sqlite_only("padded_submissions_are_stored_compactly") {
+        return;
+    }
     let dir = TempDir::new();
     let server = Server::start(&dir, &["--workers", "1"]);
     let body = small_optimisation();
@@ -244,6 +250,9 @@ fn finished_jobs_past_their_retention_are_purged_and_live_ones_kept() {
 /// ping never read a table); it now reads the jobs table from the file.
 #[test]
 fn readyz_is_503_when_the_database_is_damaged() {
+    if sqlite_only("readyz_is_503_when_the_database_is_damaged") {
+        return;
+    }
     let dir = TempDir::new();
     let server = Server::start(&dir, &[]);
     let href = submitted(&server, &small_optimisation());
@@ -273,6 +282,9 @@ fn readyz_is_503_when_the_database_is_damaged() {
 /// fail later; it now refuses, naming the file.
 #[test]
 fn a_corrupt_database_is_refused_at_start() {
+    if sqlite_only("a_corrupt_database_is_refused_at_start") {
+        return;
+    }
     let dir = TempDir::new();
     let db = dir.0.join("jobs.sqlite");
     let mut server = Server::start_on(&db, &[], &[]);

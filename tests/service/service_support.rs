@@ -2,6 +2,12 @@
 //! on 127.0.0.1 at a port the OS picks (read back from the line the server
 //! prints on stderr), with its own temporary database, and speaks HTTP to it.
 //! Each test gets a real process, so restarts and `kill -9` are real too.
+//!
+//! With `STOCKBRIDGE_TEST_POSTGRES` set (`scripts/with-postgres` sets it),
+//! every server runs on the PostgreSQL store instead: each database path a
+//! test names becomes its own fresh database on that server (the same path,
+//! as in a restart, the same database), and `Server::db` is its URL. Tests
+//! of SQLite itself (file damage, file locks) skip there, saying so.
 #![allow(dead_code)]
 
 use std::io::{BufRead, BufReader};
@@ -16,6 +22,70 @@ use std::time::{Duration, Instant};
 pub use serde_json::{json, Value};
 
 static NEXT_DIR: AtomicUsize = AtomicUsize::new(0);
+
+/// The PostgreSQL server the tests run on, if `STOCKBRIDGE_TEST_POSTGRES` names one.
+pub fn postgres_server() -> Option<String> {
+    std::env::var("STOCKBRIDGE_TEST_POSTGRES")
+        .ok()
+        .filter(|s| !s.is_empty())
+}
+
+/// True (after saying so) when the tests run on PostgreSQL: `test` checks
+/// the SQLite file itself and is skipped there.
+pub fn sqlite_only(test: &str) -> bool {
+    if postgres_server().is_some() {
+        eprintln!("{test}: skipped on PostgreSQL (it checks the SQLite file itself)");
+        return true;
+    }
+    false
+}
+
+/// A fresh database on `server`, named after `tag`: its URL.
+pub fn fresh_postgres_database(server: &str, tag: &str) -> String {
+    static NEXT_DB: AtomicUsize = AtomicUsize::new(0);
+    let name = format!(
+        "sb_{tag}_{}_{}",
+        std::process::id(),
+        NEXT_DB.fetch_add(1, Ordering::SeqCst)
+    );
+    let rt = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .expect("a runtime");
+    rt.block_on(async {
+        let (client, conn) = tokio_postgres::connect(server, tokio_postgres::NoTls)
+            .await
+            .unwrap_or_else(|e| panic!("connecting to {server}: {e}"));
+        let driver = tokio::spawn(conn);
+        client
+            .batch_execute(&format!("CREATE DATABASE {name}"))
+            .await
+            .unwrap_or_else(|e| panic!("CREATE DATABASE {name}: {e}"));
+        drop(client);
+        let _ = driver.await;
+    });
+    let base = server.rsplit_once('/').map_or(server, |(b, _)| b);
+    format!("{base}/{name}")
+}
+
+/// The `--db` a server on `db` gets: the path itself, or under PostgreSQL
+/// the database made for that path (made on first use).
+fn database_for(db: PathBuf) -> PathBuf {
+    let Some(server) = postgres_server() else {
+        return db;
+    };
+    if db.to_string_lossy().starts_with("postgres") {
+        return db;
+    }
+    static DATABASES: Mutex<Vec<(PathBuf, PathBuf)>> = Mutex::new(Vec::new());
+    let mut known = DATABASES.lock().unwrap_or_else(|p| p.into_inner());
+    if let Some((_, url)) = known.iter().find(|(p, _)| *p == db) {
+        return url.clone();
+    }
+    let url = PathBuf::from(fresh_postgres_database(&server, "svc"));
+    known.push((db, url.clone()));
+    url
+}
 
 /// A directory removed on drop.
 pub struct TempDir(pub PathBuf);
@@ -92,7 +162,7 @@ impl Server {
     pub fn start_with_open_file_limit(dir: &TempDir, max_open_files: u64, args: &[&str]) -> Server {
         let args: Vec<String> = args.iter().map(|s| s.to_string()).collect();
         Self::spawn_limited(
-            dir.0.join("jobs.sqlite"),
+            database_for(dir.0.join("jobs.sqlite")),
             args,
             Vec::new(),
             Some(max_open_files),
@@ -100,7 +170,13 @@ impl Server {
     }
 
     fn spawn(db: PathBuf, args: Vec<String>, envs: Vec<(String, String)>) -> Server {
-        Self::spawn_limited(db, args, envs, None)
+        Self::spawn_limited(database_for(db), args, envs, None)
+    }
+
+    /// Start a server on the SQLite file `db`, even when the tests run on PostgreSQL.
+    pub fn start_sqlite(db: &Path, args: &[&str]) -> Server {
+        let args: Vec<String> = args.iter().map(|s| s.to_string()).collect();
+        Self::spawn_limited(db.to_path_buf(), args, Vec::new(), None)
     }
 
     fn spawn_limited(

@@ -166,7 +166,7 @@ fn a_dead_replicas_task_is_taken_again_and_a_live_ones_is_not() {
     assert!(run(&a, a.claim_task(11, LEASE, 3)).is_none());
     assert_eq!(a.recover(3, 11).unwrap(), (0, 0));
     // The lease renews only for its owner.
-    assert_eq!(run(&live, live.renew(vec![u.seq, t.seq], 12, LEASE)), vec![u.seq]);
+    assert_eq!(run(&live, live.renew(vec![u.seq, t.seq], 11, LEASE)), vec![u.seq]);
     drop(dying);
     // The session's end reaches the server within moments.
     let mut again = None;
@@ -181,8 +181,8 @@ fn a_dead_replicas_task_is_taken_again_and_a_live_ones_is_not() {
     assert_eq!((again.job_id.as_str(), again.attempts), ("j", 2));
     assert_eq!(a.get("j").unwrap().unwrap().attempts, 2);
     // A live replica's task past its lease (cut off, hung) is taken too.
-    // Past `k`'s lease (taken at 10), not past `j`'s (taken again at 13).
-    let late = LEASE.as_millis() as i64 + 11;
+    // Past `k`'s lease (renewed at 11), not past `j`'s (taken again at 13).
+    let late = LEASE.as_millis() as i64 + 12;
     let taken = run(&a, a.claim_task(late, LEASE, 3)).unwrap();
     assert_eq!(taken.job_id, "k");
     // The first holder's result still counts once; the new holder's is a duplicate.
