@@ -211,13 +211,11 @@ impl PgStore {
             replica: 0,
             announced: Arc::new(Notify::new()),
         };
-        store.block(migrate(store.pool.clone())).map_err(|e| {
-            StoreError::Unusable(format!("opening the job database {shown}: {e}"))
-        })?;
-        store.replica = store.block(start_session(
-            store.config.clone(),
-            store.announced.clone(),
-        ))?;
+        store
+            .block(migrate(store.pool.clone()))
+            .map_err(|e| StoreError::Unusable(format!("opening the job database {shown}: {e}")))?;
+        store.replica =
+            store.block(start_session(store.config.clone(), store.announced.clone()))?;
         Ok(store)
     }
 
@@ -227,7 +225,10 @@ impl PgStore {
     }
 
     fn handle(&self) -> &tokio::runtime::Handle {
-        self.runtime.as_ref().expect("the runtime lives as long as the store").handle()
+        self.runtime
+            .as_ref()
+            .expect("the runtime lives as long as the store")
+            .handle()
     }
 
     /// Run `fut` on the store's runtime and wait for it here (any thread).
@@ -286,7 +287,10 @@ async fn migrate(pool: Pool) -> Result<(), StoreError> {
     .await
     .map_err(db)?;
     let applied: i32 = tx
-        .query_one("SELECT COALESCE(MAX(version), 0) FROM schema_migrations", &[])
+        .query_one(
+            "SELECT COALESCE(MAX(version), 0) FROM schema_migrations",
+            &[],
+        )
         .await
         .map_err(db)?
         .get(0);
@@ -368,7 +372,13 @@ async fn take_session(client: &tokio_postgres::Client, id: i32) -> Result<bool, 
 
 /// Poll the session's connection, ringing `announced` on each notification,
 /// until it ends.
-async fn drive(connection: &mut tokio_postgres::Connection<tokio_postgres::Socket, tokio_postgres::tls::NoTlsStream>, announced: &Notify) {
+async fn drive(
+    connection: &mut tokio_postgres::Connection<
+        tokio_postgres::Socket,
+        tokio_postgres::tls::NoTlsStream,
+    >,
+    announced: &Notify,
+) {
     loop {
         match std::future::poll_fn(|cx| connection.poll_message(cx)).await {
             Some(Ok(AsyncMessage::Notification(_))) => announced.notify_waiters(),
@@ -1149,11 +1159,17 @@ impl PgStore {
 
     /// Run a raw statement (tests).
     #[cfg(test)]
-    pub(crate) fn execute(&self, sql: &str, params: Vec<Box<dyn tokio_postgres::types::ToSql + Send + Sync>>) -> Result<u64, StoreError> {
+    pub(crate) fn execute(
+        &self,
+        sql: &str,
+        params: Vec<Box<dyn tokio_postgres::types::ToSql + Send + Sync>>,
+    ) -> Result<u64, StoreError> {
         let (pool, sql) = (self.pool(), sql.to_string());
         self.block(async move {
-            let refs: Vec<&(dyn tokio_postgres::types::ToSql + Sync)> =
-                params.iter().map(|p| p.as_ref() as &(dyn tokio_postgres::types::ToSql + Sync)).collect();
+            let refs: Vec<&(dyn tokio_postgres::types::ToSql + Sync)> = params
+                .iter()
+                .map(|p| p.as_ref() as &(dyn tokio_postgres::types::ToSql + Sync))
+                .collect();
             client(&pool).await?.execute(&sql, &refs).await.map_err(db)
         })
     }

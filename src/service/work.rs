@@ -310,7 +310,10 @@ mod tests {
     #[test]
     fn an_optimisation_is_one_task_and_its_answer_is_that_result() {
         let tasks = Operations.plan(JobKind::Optimisation, "{\"a\":1}").unwrap();
-        assert_eq!(tasks, vec![(OPTIMISATION_TASK.to_string(), "{\"a\":1}".to_string())]);
+        assert_eq!(
+            tasks,
+            vec![(OPTIMISATION_TASK.to_string(), "{\"a\":1}".to_string())]
+        );
         let mut results = HashMap::new();
         results.insert(OPTIMISATION_TASK.to_string(), serde_json::json!({"x": 1}));
         assert_eq!(

@@ -31,6 +31,7 @@
 //! stored request: the optimiser is deterministic for a given seed, so the
 //! result is the same).
 
+use super::postgres::shared::Shared;
 use super::store::{
     now_ms, Cancelled, JobError, JobKind, JobRecord, JobStatus, JobStore, Outcome, StoreError,
 };
@@ -38,7 +39,6 @@ use super::work::{run_whole, Operations, Work};
 use crate::optimise::control::{CancelToken, Progress};
 use std::collections::{HashMap, VecDeque};
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use super::postgres::shared::Shared;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::{Duration, Instant};
@@ -292,8 +292,9 @@ impl Jobs {
     /// (every replica's), plus this replica's submissions still committing;
     /// replicas submitting at the same instant may each take the last place.
     pub(crate) fn reserve(&self) -> Option<Slot<'_>> {
-        let waiting = self.queue_depth();
+        let shared = self.shared.as_ref().map(|s| self.shared_queued(s));
         let mut q = self.queue.lock();
+        let waiting = shared.unwrap_or(q.ids.len());
         if waiting + q.reserved >= self.queue.capacity {
             return None;
         }

@@ -48,18 +48,16 @@ fn query(url: &str, sql: &str) -> Vec<Vec<Option<String>>> {
         let _ = driver.await;
         rows.into_iter()
             .filter_map(|m| match m {
-                tokio_postgres::SimpleQueryMessage::Row(r) => Some(
-                    (0..r.len())
-                        .map(|i| r.get(i).map(String::from))
-                        .collect(),
-                ),
+                tokio_postgres::SimpleQueryMessage::Row(r) => {
+                    Some((0..r.len()).map(|i| r.get(i).map(String::from)).collect())
+                }
                 _ => None,
             })
             .collect()
     })
 }
 
-fn start_replicas(db: &PathBuf) -> Vec<Server> {
+fn start_replicas(db: &std::path::Path) -> Vec<Server> {
     (0..REPLICAS)
         .map(|_| Server::start_on(db, ARGS, &[]))
         .collect()
@@ -73,7 +71,10 @@ fn wait_finished(server: &Server, hrefs: &[String], n: usize, within: Duration) 
         if jobs.iter().filter(|j| finished(j)).count() >= n {
             return jobs;
         }
-        assert!(Instant::now() < deadline, "not {n} finished in {within:?}: {jobs:?}");
+        assert!(
+            Instant::now() < deadline,
+            "not {n} finished in {within:?}: {jobs:?}"
+        );
         std::thread::sleep(Duration::from_millis(100));
     }
 }
@@ -94,7 +95,10 @@ fn replicas_share_tasks_survive_kill_9_and_a_full_restart() {
     let reference: Vec<Value> = {
         let dir = TempDir::new();
         let single = Server::start_sqlite(&dir.0.join("reference.sqlite"), &["--workers", "2"]);
-        let hrefs: Vec<String> = seeds.iter().map(|s| submit_to(&single, &job_body(*s))).collect();
+        let hrefs: Vec<String> = seeds
+            .iter()
+            .map(|s| submit_to(&single, &job_body(*s)))
+            .collect();
         wait_finished(&single, &hrefs, hrefs.len(), Duration::from_secs(600))
             .into_iter()
             .map(|j| {
@@ -148,7 +152,10 @@ fn replicas_share_tasks_survive_kill_9_and_a_full_restart() {
     // Every job succeeded with the single-process answer, the same on every replica.
     for (i, (job, want)) in jobs.iter().zip(&reference).enumerate() {
         assert_eq!(job["status"], "succeeded", "{job}");
-        assert_eq!(&job["result"], want, "job {i} differs from the single-process run");
+        assert_eq!(
+            &job["result"], want,
+            "job {i} differs from the single-process run"
+        );
         for s in &servers {
             assert_eq!(s.get(&hrefs[i]).json()["result"], *want);
         }
@@ -168,7 +175,12 @@ fn replicas_share_tasks_survive_kill_9_and_a_full_restart() {
         );
     }
     // Tasks the killed replicas held were taken up again: more starts than tasks.
-    let attempts = query(&url, "SELECT sum(attempts) FROM tasks")[0][0].clone().unwrap();
+    let attempts = query(&url, "SELECT sum(attempts) FROM tasks")[0][0]
+        .clone()
+        .unwrap();
     eprintln!("{} tasks, {attempts} starts", hrefs.len());
-    assert!(attempts.parse::<u64>().unwrap() > hrefs.len() as u64, "{attempts}");
+    assert!(
+        attempts.parse::<u64>().unwrap() > hrefs.len() as u64,
+        "{attempts}"
+    );
 }

@@ -108,7 +108,10 @@ impl Shared {
             wake.as_mut().enable();
             let claim = self
                 .store
-                .call(self.store.claim_task(now_ms(), self.lease, self.max_attempts))
+                .call(
+                    self.store
+                        .claim_task(now_ms(), self.lease, self.max_attempts),
+                )
                 .await;
             match claim {
                 Ok(Some(task)) => {
@@ -282,8 +285,12 @@ impl Shared {
                 let store = self.store.clone();
                 let failed = self
                     .retry("storing a failed task", &task.job_id, || {
-                        let (store, job, outcome, p) =
-                            (store.clone(), job.clone(), outcome.clone(), progress.clone());
+                        let (store, job, outcome, p) = (
+                            store.clone(),
+                            job.clone(),
+                            outcome.clone(),
+                            progress.clone(),
+                        );
                         async move {
                             tokio::task::spawn_blocking(move || {
                                 store.finish(&job, &outcome, p.as_ref(), now_ms())
@@ -443,7 +450,10 @@ async fn write_progress(
         let Some(p) = p.filter(|p| written.as_ref() != Some(p)) else {
             continue;
         };
-        match store.call(store.task_progress(job.clone(), seq, p.clone())).await {
+        match store
+            .call(store.task_progress(job.clone(), seq, p.clone()))
+            .await
+        {
             Ok(()) => written = Some(p),
             Err(e) => tracing::warn!(job = %job, error = %e, "storing progress; trying again"),
         }

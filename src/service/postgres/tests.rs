@@ -122,13 +122,19 @@ fn replicas_take_each_task_once_and_one_result_counts() {
     let mut remaining = Vec::new();
     for (t, s) in &taken {
         let x: f64 = t.key[1..].parse().unwrap();
-        let stored = run(s, s.store_result(t.job_id.clone(), t.seq, serde_json::json!(x * x)));
+        let stored = run(
+            s,
+            s.store_result(t.job_id.clone(), t.seq, serde_json::json!(x * x)),
+        );
         let TaskStored::Stored { remaining: r } = stored else {
             panic!("{stored:?}");
         };
         remaining.push(r);
         // The same result again (a replica that lost its lease): ignored.
-        let again = run(s, s.store_result(t.job_id.clone(), t.seq, serde_json::json!(-1)));
+        let again = run(
+            s,
+            s.store_result(t.job_id.clone(), t.seq, serde_json::json!(-1)),
+        );
         assert_eq!(again, TaskStored::Duplicate);
     }
     assert_eq!(remaining, vec![2, 1, 0]);
@@ -139,9 +145,15 @@ fn replicas_take_each_task_once_and_one_result_counts() {
     assert_eq!(results.len(), 3);
     assert_eq!(run(&a, a.completable()).len(), 1, "done, not yet assembled");
     let answer = StandIn
-        .assemble(JobKind::Line, &a.get("l").unwrap().unwrap().request, &results)
+        .assemble(
+            JobKind::Line,
+            &a.get("l").unwrap().unwrap().request,
+            &results,
+        )
         .unwrap();
-    assert!(a.finish("l", &Outcome::Succeeded(answer), None, 20).unwrap());
+    assert!(a
+        .finish("l", &Outcome::Succeeded(answer), None, 20)
+        .unwrap());
     assert!(run(&a, a.completable()).is_empty());
     assert!(run(&b, b.claim_task(30, LEASE, 3)).is_none());
 }
@@ -166,7 +178,10 @@ fn a_dead_replicas_task_is_taken_again_and_a_live_ones_is_not() {
     assert!(run(&a, a.claim_task(11, LEASE, 3)).is_none());
     assert_eq!(a.recover(3, 11).unwrap(), (0, 0));
     // The lease renews only for its owner.
-    assert_eq!(run(&live, live.renew(vec![u.seq, t.seq], 11, LEASE)), vec![u.seq]);
+    assert_eq!(
+        run(&live, live.renew(vec![u.seq, t.seq], 11, LEASE)),
+        vec![u.seq]
+    );
     drop(dying);
     // The session's end reaches the server within moments.
     let mut again = None;
@@ -187,11 +202,17 @@ fn a_dead_replicas_task_is_taken_again_and_a_live_ones_is_not() {
     assert_eq!(taken.job_id, "k");
     // The first holder's result still counts once; the new holder's is a duplicate.
     assert!(matches!(
-        run(&live, live.store_result("k".into(), u.seq, serde_json::json!(1))),
+        run(
+            &live,
+            live.store_result("k".into(), u.seq, serde_json::json!(1))
+        ),
         TaskStored::Stored { remaining: 0 }
     ));
     assert_eq!(
-        run(&a, a.store_result("k".into(), taken.seq, serde_json::json!(2))),
+        run(
+            &a,
+            a.store_result("k".into(), taken.seq, serde_json::json!(2))
+        ),
         TaskStored::Duplicate
     );
 }
@@ -242,7 +263,13 @@ fn a_cancelled_jobs_tasks_are_closed() {
     };
     a.insert(line("l", &[1, 2, 3])).unwrap();
     let t = run(&a, a.claim_task(1, LEASE, 3)).unwrap();
-    assert!(matches!(a.cancel("l", 2).unwrap(), Cancelled::Now { was: JobStatus::Running, .. }));
+    assert!(matches!(
+        a.cancel("l", 2).unwrap(),
+        Cancelled::Now {
+            was: JobStatus::Running,
+            ..
+        }
+    ));
     assert!(run(&a, a.claim_task(3, LEASE, 3)).is_none());
     assert!(run(&a, a.renew(vec![t.seq], 3, LEASE)).is_empty());
     assert_eq!(
@@ -270,19 +297,21 @@ fn migrations_are_applied_once_and_a_newer_schema_is_refused() {
         async move {
             let rows = client(&pool)
                 .await?
-                .query("SELECT version FROM schema_migrations ORDER BY version", &[])
+                .query(
+                    "SELECT version FROM schema_migrations ORDER BY version",
+                    &[],
+                )
                 .await
                 .map_err(db)?;
             Ok(rows.iter().map(|r| r.get::<_, i32>(0)).collect::<Vec<_>>())
         }
     });
     assert_eq!(versions, (1..=MIGRATIONS.len() as i32).collect::<Vec<_>>());
-    s.execute(
-        "INSERT INTO schema_migrations VALUES (999, 0)",
-        Vec::new(),
-    )
-    .unwrap();
-    let err = PgStore::open(&url, Arc::new(StandIn)).err().expect("refused");
+    s.execute("INSERT INTO schema_migrations VALUES (999, 0)", Vec::new())
+        .unwrap();
+    let err = PgStore::open(&url, Arc::new(StandIn))
+        .err()
+        .expect("refused");
     let message = err.to_string();
     assert!(matches!(err, StoreError::Unusable(_)), "{message}");
     assert!(message.contains("schema version 999"), "{message}");
