@@ -31,6 +31,7 @@
 //! stored request: the optimiser is deterministic for a given seed, so the
 //! result is the same).
 
+use super::postgres::shared::Shared;
 use super::store::{
     now_ms, Cancelled, JobError, JobKind, JobRecord, JobStatus, JobStore, Outcome, StoreError,
 };
@@ -38,7 +39,6 @@ use super::work::{Operations, Work};
 use crate::optimise::control::{CancelToken, Progress};
 use std::collections::{HashMap, VecDeque};
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use super::postgres::shared::Shared;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::{Duration, Instant};
@@ -243,8 +243,31 @@ impl Jobs {
     /// database at the last submission or look).
     pub(crate) fn queue_depth(&self) -> usize {
         match &self.shared {
-            Some(_) => self.shared_depth.load(Ordering::Relaxed),
+            Some(shared) => self.shared_queued(shared),
             None => self.queue.lock().ids.len(),
+        }
+    }
+
+    /// Queued jobs in the shared store now (the last count if it cannot
+    /// be read: the store's own errors are told where it is written).
+    fn shared_queued(&self, shared: &Shared) -> usize {
+        let store = shared.store.clone();
+        let count = || store.queued_count();
+        let queued = match tokio::runtime::Handle::try_current() {
+            Ok(h) if h.runtime_flavor() == tokio::runtime::RuntimeFlavor::MultiThread => {
+                tokio::task::block_in_place(count)
+            }
+            _ => count(),
+        };
+        match queued {
+            Ok(n) => {
+                self.shared_depth.store(n, Ordering::Relaxed);
+                n
+            }
+            Err(e) => {
+                tracing::warn!(error = %e, "counting queued jobs");
+                self.shared_depth.load(Ordering::Relaxed)
+            }
         }
     }
 
@@ -269,31 +292,9 @@ impl Jobs {
     /// (every replica's), plus this replica's submissions still committing;
     /// replicas submitting at the same instant may each take the last place.
     pub(crate) fn reserve(&self) -> Option<Slot<'_>> {
-        let waiting = match &self.shared {
-            Some(shared) => {
-                let store = shared.store.clone();
-                let count = || store.queued_count();
-                let queued = match tokio::runtime::Handle::try_current() {
-                    Ok(h) if h.runtime_flavor() == tokio::runtime::RuntimeFlavor::MultiThread => {
-                        tokio::task::block_in_place(count)
-                    }
-                    _ => count(),
-                };
-                match queued {
-                    Ok(n) => {
-                        self.shared_depth.store(n, Ordering::Relaxed);
-                        n
-                    }
-                    Err(e) => {
-                        // The insert will tell the client about the store.
-                        tracing::warn!(error = %e, "counting queued jobs");
-                        self.shared_depth.load(Ordering::Relaxed)
-                    }
-                }
-            }
-            None => self.queue.lock().ids.len(),
-        };
+        let shared = self.shared.as_ref().map(|s| self.shared_queued(s));
         let mut q = self.queue.lock();
+        let waiting = shared.unwrap_or(q.ids.len());
         if waiting + q.reserved >= self.queue.capacity {
             return None;
         }

@@ -15,4 +15,5 @@ mod service_identify;
 mod service_jobs;
 mod service_lines;
 mod service_openapi;
+mod service_replicas;
 mod service_store;
