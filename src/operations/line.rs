@@ -904,7 +904,9 @@ pub fn stored_line_csv(result: &Value) -> Option<String> {
 
 /// A stored line answer as its one-screen text.
 pub fn stored_line_text(result: &Value) -> Option<String> {
-    LineOutput::deserialize(result).ok().map(|out| out.to_text())
+    LineOutput::deserialize(result)
+        .ok()
+        .map(|out| out.to_text())
 }
 
 impl LineOutput {

@@ -313,8 +313,8 @@ mod tests {
             h.insert(header::CONTENT_TYPE, v.parse().unwrap());
             check_content_type(&h, Accepts::JsonOrCsv)
         };
-        assert_eq!(with("application/json").unwrap(), false);
-        assert_eq!(with("text/csv; charset=utf-8").unwrap(), true);
+        assert!(!with("application/json").unwrap());
+        assert!(with("text/csv; charset=utf-8").unwrap());
         let refused = with("text/plain").unwrap_err();
         assert_eq!(refused.status, 415);
         assert!(refused.detail.contains("text/csv"), "{}", refused.detail);

@@ -14,9 +14,9 @@
 //! made; the same key with another body is a 422, as the IETF
 //! idempotency-key draft recommends.
 
+use super::body::LineBody;
 use super::limits::{admit, admit_prepared};
 use super::problem::Problem;
-use super::body::LineBody;
 use super::routes::{
     svg_response, text_response, wants_svg, wants_text, AppState, Body, FormatQuery,
 };
@@ -223,7 +223,10 @@ pub async fn submit_line(
 }
 
 /// The job already stored under an idempotency key, if any.
-async fn stored_under(state: &AppState, key: &Option<String>) -> Result<Option<JobRecord>, Problem> {
+async fn stored_under(
+    state: &AppState,
+    key: &Option<String>,
+) -> Result<Option<JobRecord>, Problem> {
     let Some(k) = key.clone() else {
         return Ok(None);
     };

@@ -434,7 +434,10 @@ pub(crate) mod contract {
             page.jobs.into_iter().map(|j| j.id).collect::<Vec<_>>()
         };
         assert_eq!(of(JobKind::Line), vec!["L"]);
-        assert_eq!(of(JobKind::Optimisation), vec!["j4", "j3", "j2", "j1", "j0"]);
+        assert_eq!(
+            of(JobKind::Optimisation),
+            vec!["j4", "j3", "j2", "j1", "j0"]
+        );
     }
 
     pub(crate) fn purge_removes_old_finished_jobs_only(s: &dyn JobStore) {

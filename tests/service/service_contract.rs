@@ -848,7 +848,10 @@ fn line_answers_match_the_contract() {
     assert_eq!(c.delete(&server, &href).status, 409);
     // An optimisation is not a line, nor the reverse.
     let id = href.trim_start_matches("/v1/lines/");
-    assert_eq!(c.get(&server, &format!("/v1/optimisations/{id}")).status, 404);
+    assert_eq!(
+        c.get(&server, &format!("/v1/optimisations/{id}")).status,
+        404
+    );
 
     // The span table as CSV; with the queue full, a third line waits its turn: 429.
     let csv = "id,length_m,rts_percent,conductor\nA1,372,20,acsr-240-40\nA2,380,22,acsr-240-40\n";
@@ -861,7 +864,8 @@ fn line_answers_match_the_contract() {
     assert_eq!(queued.json()["status"], "queued", "{}", queued.body);
     let queued = queued.header("location").unwrap().to_string();
     assert_eq!(
-        c.call(&server, "POST", "/v1/lines", &csv_type, Some(csv)).status,
+        c.call(&server, "POST", "/v1/lines", &csv_type, Some(csv))
+            .status,
         429
     );
     for query in ["", "?status=running", "?limit=1"] {
@@ -887,7 +891,8 @@ fn line_answers_match_the_contract() {
     assert!(paths.iter().any(|p| p.contains("row 3")), "{problem}");
     let text_type = [("content-type", "text/plain")];
     assert_eq!(
-        c.call(&server, "POST", "/v1/lines", &text_type, Some(csv)).status,
+        c.call(&server, "POST", "/v1/lines", &text_type, Some(csv))
+            .status,
         415
     );
     assert_eq!(c.post(&server, "/v1/lines", "[1, 2").status, 400);

@@ -95,7 +95,8 @@ fn a_line_job_answers_what_the_cli_answers_as_json_and_csv() {
 fn a_csv_span_table_is_the_same_line_as_its_json() {
     let dir = TempDir::new();
     let server = Server::start(&dir, &["--workers", "1"]);
-    let csv = "id,length_m,rts_percent,conductor\r\nA1,372,20,acsr-240-40\r\nA2,372,20,acsr-240-40\r\n";
+    let csv =
+        "id,length_m,rts_percent,conductor\r\nA1,372,20,acsr-240-40\r\nA2,372,20,acsr-240-40\r\n";
     let a = post_line(&server, csv, "text/csv");
     assert_eq!(a.status, 202, "{}", a.body);
     let href = a.header("location").unwrap().to_string();
@@ -129,7 +130,12 @@ fn a_csv_span_table_is_the_same_line_as_its_json() {
         ]
     });
     let as_json = keyed(&twin.to_string(), "application/json");
-    assert_eq!(as_json.header("idempotent-replayed"), Some("true"), "{}", as_json.body);
+    assert_eq!(
+        as_json.header("idempotent-replayed"),
+        Some("true"),
+        "{}",
+        as_json.body
+    );
     server.delete(first.header("location").unwrap());
 }
 
@@ -151,5 +157,8 @@ fn a_line_survives_its_server_killed_mid_line() {
     let job = server.wait_job(&href, Duration::from_secs(300), finished);
     assert_eq!(job["status"], "succeeded", "{job}");
     let cli: Value = serde_json::from_str(&cli_line(&dir, &line, "json")).unwrap();
-    assert_eq!(job["result"], cli, "the line after a kill differs from one run");
+    assert_eq!(
+        job["result"], cli,
+        "the line after a kill differs from one run"
+    );
 }
