@@ -108,6 +108,29 @@ impl PreparedLine {
         self.spans.len()
     }
 
+    /// The line's spans and computations done when the tasks with these
+    /// keys are (a server whose tasks run on several machines): a span is
+    /// done once every task of its distinct span is.
+    pub fn counts_done(&self, done_keys: &std::collections::HashSet<String>) -> SpanCounts {
+        let task_done: Vec<bool> = self
+            .tasks
+            .iter()
+            .map(|t| done_keys.contains(&t.key))
+            .collect();
+        let distinct_done: Vec<bool> = self
+            .task_of
+            .iter()
+            .map(|of| of.iter().all(|&t| task_done[t]))
+            .collect();
+        SpanCounts {
+            done: self.spans.iter().filter(|(_, d)| distinct_done[*d]).count(),
+            total: self.spans.len(),
+            tasks_done: task_done.iter().filter(|&&d| d).count(),
+            tasks_total: self.tasks.len(),
+            current: Vec::new(),
+        }
+    }
+
     fn prepare(line: LineRequest) -> Result<Self, OperationError> {
         let canonical = line.to_json().to_string();
         // Distinct spans by their single-span case, in line order.
@@ -924,7 +947,9 @@ impl LineOutput {
                 r.distances(&r.distances_m.a),
                 r.distances(&r.distances_m.b),
                 r.dampers.join("+"),
-                r.worst_ratio.map_or(String::new(), |x| x.to_string()),
+                // Three decimals, as the text answers print a ratio; the
+                // JSON answer keeps every digit.
+                r.worst_ratio.map_or(String::new(), |x| format!("{x:.3}")),
                 r.governing_scenario.clone().unwrap_or_default(),
                 r.why.clone().unwrap_or_default(),
             ];

@@ -35,10 +35,10 @@ use super::store::{
     Cancelled, Inserted, JobError, JobKind, JobRecord, JobStatus, JobStore, ListQuery, NewJob,
     Outcome, Page, StoreError,
 };
-use super::work::{tasks_progress, Work};
+use super::work::{shared_progress, Work};
 use crate::optimise::control::Progress;
 use deadpool_postgres::{Manager, ManagerConfig, Pool, RecyclingMethod};
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::future::Future;
 use std::sync::Arc;
 use std::time::Duration;
@@ -1029,7 +1029,27 @@ impl PgStore {
                 .map_err(db)?
                 .get(0);
             if total > 1 {
-                let progress = to_json(&tasks_progress(done as usize, total as usize))?;
+                let job = tx
+                    .query_one("SELECT kind, request FROM jobs WHERE id = $1", &[&job_id])
+                    .await
+                    .map_err(db)?;
+                let kind = JobKind::parse(job.get::<_, &str>(0)).unwrap_or(JobKind::Line);
+                let done_keys: HashSet<String> = tx
+                    .query(
+                        "SELECT key FROM tasks WHERE job_id = $1 AND status = 'done'",
+                        &[&job_id],
+                    )
+                    .await
+                    .map_err(db)?
+                    .iter()
+                    .map(|r| r.get::<_, String>(0))
+                    .collect();
+                let progress = to_json(&shared_progress(
+                    kind,
+                    job.get::<_, &str>(1),
+                    &done_keys,
+                    total as usize,
+                ))?;
                 tx.execute(
                     "UPDATE jobs SET progress = $2 WHERE id = $1",
                     &[&job_id, &progress],

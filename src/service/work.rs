@@ -208,6 +208,29 @@ pub(crate) fn run_whole<W: Work + ?Sized>(
     work.assemble(kind, request, &results)
 }
 
+/// The progress of a job whose tasks run anywhere (the shared store), once
+/// the tasks `done_keys` are done: a line's spans done of total; another
+/// job's tasks done.
+pub(crate) fn shared_progress(
+    kind: JobKind,
+    request: &str,
+    done_keys: &std::collections::HashSet<String>,
+    total: usize,
+) -> Progress {
+    let mut p = tasks_progress(done_keys.len(), total);
+    if kind == JobKind::Line {
+        if let Ok(line) = crate::operations::line::PreparedLine::from_json(request) {
+            let counts = line.counts_done(done_keys);
+            p.phase = format!(
+                "{} of {} spans done ({} of {} computations)",
+                counts.done, counts.total, counts.tasks_done, counts.tasks_total
+            );
+            p.spans = Some(counts);
+        }
+    }
+    p
+}
+
 /// The progress of a job of several tasks: how many are done.
 pub(crate) fn tasks_progress(done: usize, total: usize) -> Progress {
     let mut p = Progress::simple(done as f64 / total.max(1) as f64, done as u64, None);

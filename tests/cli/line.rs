@@ -152,9 +152,10 @@ fn each_row_is_the_single_span_optimise_answer_and_the_csv_twin_agrees() {
             .map(|d| format!("{d:.2}"))
             .collect();
         assert_eq!(&record[5], printed.join(";"));
+        // The ratio to three decimals, as every text answer prints one.
         assert_eq!(
-            record[7].parse::<f64>().unwrap(),
-            row["worst_ratio"].as_f64().unwrap()
+            &record[7],
+            format!("{:.3}", row["worst_ratio"].as_f64().unwrap())
         );
     }
 }

@@ -104,3 +104,24 @@ fn a_cancelled_line_stops_with_cancelled() {
         "{e}"
     );
 }
+
+/// A server whose tasks finish on several machines counts spans done from
+/// the tasks done: a span is done once every task of its distinct span is
+/// (here two candidates each), and a repeated span with it.
+#[test]
+fn spans_done_follow_the_tasks_done_wherever_they_ran() {
+    let line = PreparedLine::from_json(LINE).unwrap();
+    let keys: Vec<String> = line.tasks().iter().map(|t| t.key.clone()).collect();
+    // Tasks in line order: span A's two candidates, then span B's.
+    let done = |n: usize| -> std::collections::HashSet<String> {
+        keys[..n].iter().cloned().collect()
+    };
+    let counts = |n| {
+        let c = line.counts_done(&done(n));
+        (c.done, c.total, c.tasks_done, c.tasks_total)
+    };
+    assert_eq!(counts(0), (0, 3, 0, 4));
+    assert_eq!(counts(1), (0, 3, 1, 4), "A waits for its second candidate");
+    assert_eq!(counts(2), (2, 3, 2, 4), "A and its repeat C are done");
+    assert_eq!(counts(4), (3, 3, 4, 4));
+}

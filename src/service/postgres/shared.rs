@@ -15,7 +15,7 @@
 use super::{ClaimedTask, Completable, PgStore, TaskStored};
 use crate::optimise::control::{CancelToken, Progress};
 use crate::service::store::{now_ms, JobError, JobStore, Outcome, StoreError};
-use crate::service::work::{tasks_progress, Work};
+use crate::service::work::Work;
 use std::collections::HashMap;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::{Arc, Mutex, MutexGuard};
@@ -253,13 +253,12 @@ impl Shared {
                 match stored {
                     Some(TaskStored::Stored { remaining: 0 }) => {
                         tracing::info!(job = %task.job_id, task = %task.key, elapsed_s = started.elapsed().as_secs_f64(), "task done, the job's last");
+                        // A job of several tasks keeps the progress its last
+                        // task's result wrote (every task, every span done).
                         let progress = if task.tasks_total == 1 {
                             progress.map(|p| Progress { fraction: 1.0, ..p })
                         } else {
-                            Some(tasks_progress(
-                                task.tasks_total as usize,
-                                task.tasks_total as usize,
-                            ))
+                            None
                         };
                         let job = Completable {
                             id: task.job_id.clone(),
