@@ -506,6 +506,83 @@ async fn close_tasks(c: &impl GenericClient, id: &str) -> Result<(), StoreError>
     Ok(())
 }
 
+/// What [`settle_orphan`] did with an orphaned task.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Settled {
+    /// Back in the queue (its attempts kept, counted at the next start).
+    Requeued,
+    /// Dying replicas ended it `max_attempts` times: its job failed.
+    Failed,
+    /// Not orphaned any more (taken meanwhile), or its job is over.
+    Gone,
+}
+
+/// Settle task `seq` of `job_id` if it is still orphaned (its owner's
+/// session ended, or its lease expired): fail its job if dying replicas
+/// ended it `max_attempts` times, else put it back in the queue (and the
+/// job too when none of its tasks runs or is done). Locks the job row
+/// before the task, as every writer does, so writers never deadlock.
+async fn settle_orphan(
+    pool: &Pool,
+    job_id: &str,
+    seq: i64,
+    max_attempts: u32,
+    now_ms: i64,
+) -> Result<Settled, StoreError> {
+    let mut conn = client(pool).await?;
+    let tx = conn.transaction().await.map_err(db)?;
+    let job = tx
+        .query_opt(
+            "SELECT 1 FROM jobs WHERE id = $1 AND status IN ('queued', 'running') FOR UPDATE",
+            &[&job_id],
+        )
+        .await
+        .map_err(db)?;
+    if job.is_none() {
+        return Ok(Settled::Gone);
+    }
+    let task = tx
+        .query_opt(
+            &format!(
+                "SELECT t.attempts - t.drained FROM tasks t WHERE t.seq = $2 AND {ORPHANED} \
+                 FOR UPDATE"
+            ),
+            &[&now_ms, &seq],
+        )
+        .await
+        .map_err(db)?;
+    let Some(task) = task else {
+        return Ok(Settled::Gone);
+    };
+    let crashes: i32 = task.get(0);
+    let settled = if crashes >= max_attempts as i32 {
+        fail_job(&*tx, job_id, &too_many_crashes(max_attempts), now_ms).await?;
+        Settled::Failed
+    } else {
+        tx.execute(
+            "UPDATE tasks SET status = 'queued', lease_owner = NULL, lease_expires_ms = NULL \
+             WHERE seq = $1",
+            &[&seq],
+        )
+        .await
+        .map_err(db)?;
+        tx.execute(
+            "UPDATE jobs SET status = 'queued', started_at_ms = NULL WHERE id = $1 \
+             AND status = 'running' AND NOT EXISTS (SELECT 1 FROM tasks \
+             WHERE tasks.job_id = jobs.id AND tasks.status IN ('running', 'done'))",
+            &[&job_id],
+        )
+        .await
+        .map_err(db)?;
+        tx.execute("SELECT pg_notify($1, '')", &[&CHANNEL])
+            .await
+            .map_err(db)?;
+        Settled::Requeued
+    };
+    tx.commit().await.map_err(db)?;
+    Ok(settled)
+}
+
 impl JobStore for PgStore {
     fn insert(&self, job: NewJob) -> Result<Inserted, StoreError> {
         let planned = self.work.plan(job.kind, &job.request);
@@ -733,40 +810,32 @@ impl JobStore for PgStore {
         })
     }
 
-    /// Fails the jobs whose orphaned tasks (owner dead or lease expired) have
-    /// been ended by dying replicas `max_attempts` times; the other orphaned
-    /// tasks are taken up by any worker as they are. A task whose replica
-    /// lives is never touched. Returns (orphaned tasks left to take, jobs failed).
+    /// The tasks whose replica died (its session ended) or whose lease
+    /// expired go back to the queue, their jobs too when nothing else of
+    /// them runs, unless dying replicas have ended them `max_attempts`
+    /// times already (then their jobs fail). A task whose replica lives is
+    /// never touched. Returns (tasks re-queued, jobs failed).
     fn recover(&self, max_attempts: u32, now_ms: i64) -> Result<(usize, usize), StoreError> {
         let pool = self.pool();
         self.block(async move {
-            let mut conn = client(&pool).await?;
-            let tx = conn.transaction().await.map_err(db)?;
-            let rows = tx
+            let rows = client(&pool)
+                .await?
                 .query(
-                    &format!(
-                        "SELECT t.job_id, t.attempts - t.drained FROM tasks t WHERE {ORPHANED} \
-                         FOR UPDATE OF t SKIP LOCKED"
-                    ),
+                    &format!("SELECT t.job_id, t.seq FROM tasks t WHERE {ORPHANED} ORDER BY t.seq"),
                     &[&now_ms],
                 )
                 .await
                 .map_err(db)?;
-            let mut failed = 0;
-            let mut orphaned = 0;
+            let (mut requeued, mut failed) = (0, 0);
             for row in &rows {
                 let job: String = row.get(0);
-                let crashes: i32 = row.get(1);
-                if crashes >= max_attempts as i32 {
-                    if fail_job(&*tx, &job, &too_many_crashes(max_attempts), now_ms).await? {
-                        failed += 1;
-                    }
-                } else {
-                    orphaned += 1;
+                match settle_orphan(&pool, &job, row.get(1), max_attempts, now_ms).await? {
+                    Settled::Requeued => requeued += 1,
+                    Settled::Failed => failed += 1,
+                    Settled::Gone => {}
                 }
             }
-            tx.commit().await.map_err(db)?;
-            Ok((orphaned, failed))
+            Ok((requeued, failed))
         })
     }
 
@@ -777,6 +846,13 @@ impl JobStore for PgStore {
         self.block(async move {
             let mut conn = client(&pool).await?;
             let tx = conn.transaction().await.map_err(db)?;
+            // Job rows first, in one order, as every writer locks them.
+            tx.execute(
+                "SELECT 1 FROM jobs WHERE id = ANY($1) ORDER BY id FOR UPDATE",
+                &[&ids],
+            )
+            .await
+            .map_err(db)?;
             tx.execute(
                 "UPDATE tasks SET status = 'queued', lease_owner = NULL, lease_expires_ms = NULL, \
                  drained = drained + 1 WHERE job_id = ANY($1) AND status = 'running' \
@@ -918,9 +994,13 @@ impl PgStore {
                 let status: String = row.get(5);
                 let crashes: i32 = row.get(6);
                 if status == "running" && crashes >= max_attempts as i32 {
-                    fail_job(&*tx, &job_id, &too_many_crashes(max_attempts), now_ms).await?;
-                    tx.commit().await.map_err(db)?;
-                    tracing::warn!(job = %job_id, crashes, "a task ended by dying replicas too often fails its job");
+                    // Job row before task row, in a transaction of its own.
+                    tx.rollback().await.map_err(db)?;
+                    if settle_orphan(&pool, &job_id, seq, max_attempts, now_ms).await?
+                        == Settled::Failed
+                    {
+                        tracing::warn!(job = %job_id, crashes, "a task ended by dying replicas too often fails its job");
+                    }
                     continue;
                 }
                 let attempts: i32 = tx
@@ -933,7 +1013,12 @@ impl PgStore {
                     .await
                     .map_err(db)?
                     .get(0);
-                tx.execute(
+                tx.commit().await.map_err(db)?;
+                // After the task's commit: no transaction holds a task row
+                // while it waits for a job row (writers lock the job first).
+                // A cancel in between leaves the job as it is (conditional)
+                // and the heartbeat stops the task.
+                conn.execute(
                     "UPDATE jobs SET status = 'running', \
                      started_at_ms = COALESCE(started_at_ms, $2), \
                      attempts = GREATEST(attempts, $3), \
@@ -943,7 +1028,6 @@ impl PgStore {
                 )
                 .await
                 .map_err(db)?;
-                tx.commit().await.map_err(db)?;
                 let kind: String = row.get(2);
                 return Ok(Some(ClaimedTask {
                     seq,
@@ -969,16 +1053,33 @@ impl PgStore {
         let (pool, me) = (self.pool(), self.replica);
         let expires = now_ms + lease.as_millis() as i64;
         async move {
-            let rows = client(&pool)
-                .await?
+            let mut conn = client(&pool).await?;
+            let tx = conn.transaction().await.map_err(db)?;
+            // Rows another transaction holds (a cancel) are not waited
+            // for: they count as held until the next beat looks again.
+            let rows = tx
                 .query(
-                    "UPDATE tasks SET lease_expires_ms = $3 WHERE seq = ANY($1) \
-                     AND lease_owner = $2 AND status = 'running' RETURNING seq",
-                    &[&seqs, &me, &expires],
+                    "SELECT seq, lease_owner = $2 AND status = 'running' FROM tasks \
+                     WHERE seq = ANY($1) FOR UPDATE SKIP LOCKED",
+                    &[&seqs, &me],
                 )
                 .await
                 .map_err(db)?;
-            Ok(rows.iter().map(|r| r.get(0)).collect())
+            let seen: Vec<i64> = rows.iter().map(|r| r.get(0)).collect();
+            let mine: Vec<i64> = rows
+                .iter()
+                .filter(|r| r.get::<_, Option<bool>>(1) == Some(true))
+                .map(|r| r.get(0))
+                .collect();
+            tx.execute(
+                "UPDATE tasks SET lease_expires_ms = $2 WHERE seq = ANY($1)",
+                &[&mine, &expires],
+            )
+            .await
+            .map_err(db)?;
+            tx.commit().await.map_err(db)?;
+            let lost: Vec<i64> = seen.iter().filter(|s| !mine.contains(s)).copied().collect();
+            Ok(seqs.into_iter().filter(|s| !lost.contains(s)).collect())
         }
     }
 
