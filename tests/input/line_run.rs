@@ -113,9 +113,8 @@ fn spans_done_follow_the_tasks_done_wherever_they_ran() {
     let line = PreparedLine::from_json(LINE).unwrap();
     let keys: Vec<String> = line.tasks().iter().map(|t| t.key.clone()).collect();
     // Tasks in line order: span A's two candidates, then span B's.
-    let done = |n: usize| -> std::collections::HashSet<String> {
-        keys[..n].iter().cloned().collect()
-    };
+    let done =
+        |n: usize| -> std::collections::HashSet<String> { keys[..n].iter().cloned().collect() };
     let counts = |n| {
         let c = line.counts_done(&done(n));
         (c.done, c.total, c.tasks_done, c.tasks_total)

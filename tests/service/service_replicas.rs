@@ -184,3 +184,131 @@ fn replicas_share_tasks_survive_kill_9_and_a_full_restart() {
         "{attempts}"
     );
 }
+
+/// A line of 60 distinct quick spans (cheap search: the sharing is tested,
+/// not the optimiser).
+fn line_of_60() -> Value {
+    let mut v: Value = serde_json::from_str(&small_optimisation()).unwrap();
+    v.as_object_mut().unwrap().remove("span");
+    v["search"]["verify"] = json!(false);
+    v["search"]["particles"] = json!(6);
+    v["search"]["iterations"] = json!(3);
+    v["spans"] = (0..60)
+        .map(|i| {
+            json!({
+                "id": format!("S{i:02}"),
+                "length_m": 150 + 5 * i,
+                "tension": {"rts_percent": 18},
+            })
+        })
+        .collect();
+    v
+}
+
+/// Tasks of the database's one line that are done.
+fn tasks_done(url: &str) -> u64 {
+    query(url, "SELECT count(*) FROM tasks WHERE status = 'done'")[0][0]
+        .as_deref()
+        .unwrap_or("0")
+        .parse()
+        .unwrap()
+}
+
+fn wait_tasks_done(url: &str, n: u64, within: Duration) {
+    let deadline = Instant::now() + within;
+    while tasks_done(url) < n {
+        assert!(
+            Instant::now() < deadline,
+            "not {n} tasks done in {within:?}"
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
+#[test]
+fn a_60_span_line_on_3_replicas_survives_kill_9_and_a_full_restart() {
+    let Some(pg) = postgres_server() else {
+        eprintln!(
+            "a_60_span_line_on_3_replicas_survives_kill_9_and_a_full_restart: skipped, \
+             STOCKBRIDGE_TEST_POSTGRES is not set (scripts/with-postgres sets it)"
+        );
+        return;
+    };
+    let line = line_of_60();
+    // The reference: the whole line in one process (the CLI).
+    let dir = TempDir::new();
+    let file = dir.0.join("line.json");
+    std::fs::write(&file, line.to_string()).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_stockbridge"))
+        .args(["line", "--format", "json"])
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let reference: Value = serde_json::from_slice(&out.stdout).unwrap();
+
+    let db = PathBuf::from(fresh_postgres_database(&pg, "line60"));
+    let url = db.to_str().unwrap().to_string();
+    let mut servers = start_replicas(&db);
+    let answer = servers[0].send(
+        "POST",
+        "/v1/lines",
+        &[("content-type", "application/json")],
+        Some(&line.to_string()),
+    );
+    assert_eq!(answer.status, 202, "{}", answer.body);
+    let href = answer.header("location").unwrap().to_string();
+    // One replica killed mid-line.
+    wait_tasks_done(&url, 10, Duration::from_secs(600));
+    servers.remove(1).kill9();
+    // Then every replica killed and started again mid-line.
+    wait_tasks_done(&url, 30, Duration::from_secs(600));
+    for s in &mut servers {
+        s.kill9();
+    }
+    drop(servers);
+    let done_at_restart = tasks_done(&url);
+    assert!(done_at_restart < 60, "the line finished before the restart");
+    let servers = start_replicas(&db);
+    let job = wait_finished(
+        &servers[1],
+        std::slice::from_ref(&href),
+        1,
+        Duration::from_secs(900),
+    )
+    .remove(0);
+    assert_eq!(job["status"], "succeeded", "{job}");
+    assert_eq!(job["progress"]["spans"]["done"], 60, "{job}");
+    assert_eq!(
+        job["result"], reference,
+        "the line on 3 replicas differs from one process"
+    );
+    for s in &servers {
+        assert_eq!(s.get(&href).json()["result"], reference);
+    }
+    // Every span's task ended with exactly one result.
+    let tasks = query(
+        &url,
+        "SELECT count(*), count(DISTINCT key), bool_and(status = 'done'), \
+         bool_and(result IS NOT NULL), sum(attempts) FROM tasks",
+    );
+    let t = &tasks[0];
+    assert_eq!(
+        (
+            t[0].as_deref(),
+            t[1].as_deref(),
+            t[2].as_deref(),
+            t[3].as_deref()
+        ),
+        (Some("60"), Some("60"), Some("t"), Some("t")),
+        "{t:?}"
+    );
+    eprintln!(
+        "60 tasks, {} starts, {done_at_restart} done at the full restart",
+        t[4].as_deref().unwrap_or("?")
+    );
+}
