@@ -19,13 +19,14 @@ rules:
   # Beyond the recommended set, the rules this contract promises:
   # every error is RFC 9457 problem+json (api/README.md "Errors")...
   operation-4xx-problem-details-rfc7807: error
-  # ...JSON in, and out only JSON, problem+json, the SVG plots and text.
+  # ...JSON in (and a line's span table as CSV), and out only JSON,
+  # problem+json, the SVG plots, text and a line's CSV table.
   request-mime-type:
     severity: error
-    allowedValues: [application/json]
+    allowedValues: [application/json, text/csv]
   response-mime-type:
     severity: error
-    allowedValues: [application/json, application/problem+json, image/svg+xml, text/plain]
+    allowedValues: [application/json, application/problem+json, image/svg+xml, text/plain, text/csv]
   # The headers a client acts on are declared where they are sent.
   response-contains-header:
     severity: error
