@@ -5,10 +5,10 @@
 #   STOCKBRIDGE_REPLICAS=5 docker compose up -d       # choose N at start-up
 #   docker compose up -d --scale stockbridge=5        # or change N later
 #
-# Each replica publishes its port 8080 on one host port of STOCKBRIDGE_PORTS
-# (default 127.0.0.1:8081-8089, so at most 9 replicas unless widened); put a
-# load balancer in front of them: every route answers the same on every
-# replica. Set STOCKBRIDGE_TOKEN to require `Authorization: Bearer …` on every
+# Each replica publishes its port 8080 on a free port of STOCKBRIDGE_BIND
+# (default 127.0.0.1; `docker compose port --index N stockbridge 8080` tells
+# which); put a load balancer in front of them: every route answers the same
+# on every replica. Set STOCKBRIDGE_TOKEN to require `Authorization: Bearer …` on every
 # route but /healthz and /readyz. Jobs live in the `pgdata` volume; removing
 # it (`docker compose down -v`) removes them. Checked by scripts/compose-check.
 name: stockbridge

@@ -354,8 +354,9 @@ paths:
         column headers, docs/interfaces.md "Line request"), the shared settings
         then taking their defaults. Every span is checked before the job
         exists: all bad spans or rows are listed at once in one 422 (paths
-        `spans[i].field`, or the CSV row and column). Spans whose resolved
-        inputs are equal are computed once. Queue, idempotency and
+        `spans[i].field`, or the CSV row and column). Spans whose
+        single-span requests are equal (after unit conversion) are computed
+        once. Queue, idempotency and
         persistence are those of `POST /v1/optimisations`; the stored
         request is the line as JSON either way.
       parameters:
@@ -1818,7 +1819,7 @@ components:
         limit: {$ref: '#/components/schemas/Limit'}
         mesh: {$ref: '#/components/schemas/Mesh'}
         search: {$ref: '#/components/schemas/Search'}
-        one_model_for_line: {type: boolean, description: 'Find the single candidate model (or mass split) that protects every span with the fewest dampers in total.'}
+        one_model_for_line: {type: boolean, description: 'Find the single candidate model of `search.dampers` that protects every span with the fewest dampers in total (a mass split is refused here: each span gets its own counterweights).'}
         spans:
           type: array
           minItems: 1

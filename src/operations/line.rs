@@ -191,9 +191,16 @@ impl PreparedLine {
         let mut max_per_end = None;
         let mut task_of = Vec::new();
         let mut keys: HashMap<String, String> = HashMap::new();
+        // A request already planned (a candidate named twice in
+        // `search.dampers`) is the same task: one key, one computation.
+        let mut task_of_request: HashMap<String, usize> = HashMap::new();
         for ((_, members), per_candidate) in distinct.iter().zip(requests) {
             let mut of = Vec::new();
             for request in per_candidate {
+                if let Some(&t) = task_of_request.get(&request) {
+                    of.push(t);
+                    continue;
+                }
                 let p = PreparedOptimisation::from_json(&request).map_err(|e| match e {
                     OperationError::Input(InputError::Invalid(list)) => {
                         OperationError::Input(InputError::Invalid(
@@ -209,6 +216,7 @@ impl PreparedLine {
                     key = format!("{key}-{}", tasks.len());
                 }
                 keys.insert(key.clone(), request.clone());
+                task_of_request.insert(request.clone(), tasks.len());
                 of.push(tasks.len());
                 tasks.push(SpanTask {
                     key,

@@ -41,7 +41,8 @@ pub struct ServeArgs {
     /// of them at most half heavy ones (by their estimated cost).
     #[arg(long)]
     pub max_pending_requests: Option<usize>,
-    /// Time limit of one optimisation job in seconds (the job fails past it).
+    /// Time limit in seconds of one computation of a job: an optimisation, or one
+    /// distinct span of a line (a line run whole gets it once per computation); the job fails past it.
     #[arg(long, default_value_t = 600.0)]
     pub job_timeout_s: f64,
     /// Most dampers on one span end, in a case or an optimiser search (422 above);

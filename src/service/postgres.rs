@@ -103,10 +103,12 @@ const COLUMNS: &str = "seq, id, kind, status, request, idempotency_key, created_
                        started_at_ms, finished_at_ms, attempts, drained, progress, result, error";
 
 /// The tasks whose owner is gone: its session lock released (the replica
-/// died) or its lease expired. `$1` is now in ms.
+/// died) or its lease expired. `$1` is now in ms. Only this database's locks
+/// count: a replica of another database on the server may have the same id.
 const ORPHANED: &str = "t.status = 'running' AND (t.lease_expires_ms < $1 OR t.lease_owner NOT IN \
      (SELECT l.objid::bigint FROM pg_locks l WHERE l.locktype = 'advisory' \
-      AND l.classid = 21314 AND l.objsubid = 2 AND l.granted))";
+      AND l.classid = 21314 AND l.objsubid = 2 AND l.granted \
+      AND l.database = (SELECT oid FROM pg_database WHERE datname = current_database())))";
 
 fn backend(e: impl std::fmt::Display) -> StoreError {
     StoreError::Backend(e.to_string())

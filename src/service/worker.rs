@@ -430,8 +430,9 @@ impl Jobs {
         let sink = Arc::new(ProgressSink::new());
         let writer = tokio::spawn(sink.clone().write(self.store.clone(), id.clone()));
         let started = Instant::now();
+        let limit = self.time_limit(job.kind, &job.request).await;
         let mut rx = self.start(job.kind, job.request, &token, &sink);
-        let (outcome, timed_out) = self.outcome(&mut rx, &token).await;
+        let (outcome, timed_out) = self.outcome(&mut rx, &token, limit).await;
         // No progress write may land after the outcome.
         sink.close();
         let _ = writer.await;
@@ -482,8 +483,26 @@ impl Jobs {
 
     /// Wait for the run, at most the job time limit (then cancel it); true
     /// with the outcome if the limit stopped it.
-    async fn outcome(&self, rx: &mut RunReceiver, token: &CancelToken) -> (Outcome, bool) {
-        match tokio::time::timeout(self.job_timeout, rx).await {
+    /// The time limit of a job run whole here: `--job-timeout-s` for each
+    /// of its tasks (a line of n distinct spans gets n times it), the limit a
+    /// shared store puts on each task.
+    async fn time_limit(&self, kind: JobKind, request: &str) -> Duration {
+        let (runner, request) = (self.runner.clone(), request.to_string());
+        let tasks =
+            tokio::task::spawn_blocking(move || runner.plan(kind, &request).map_or(1, |t| t.len()))
+                .await
+                .unwrap_or(1);
+        self.job_timeout
+            .saturating_mul(u32::try_from(tasks.max(1)).unwrap_or(u32::MAX))
+    }
+
+    async fn outcome(
+        &self,
+        rx: &mut RunReceiver,
+        token: &CancelToken,
+        limit: Duration,
+    ) -> (Outcome, bool) {
+        match tokio::time::timeout(limit, rx).await {
             Ok(Ok(Ok(Ok(result)))) => (Outcome::Succeeded(result), false),
             Ok(Ok(Ok(Err(e)))) => (Outcome::Failed(e), false),
             Ok(Ok(Err(_panic))) => (
@@ -500,7 +519,7 @@ impl Jobs {
                 token.cancel();
                 let message = format!(
                     "the job ran past its time limit of {} s and was stopped",
-                    self.job_timeout.as_secs_f64()
+                    limit.as_secs_f64()
                 );
                 (Outcome::Failed(JobError::message(message)), true)
             }

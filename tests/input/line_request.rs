@@ -422,3 +422,22 @@ fn a_line_request_refuses_a_single_spans_fields() {
         ["span", "dampers"]
     );
 }
+
+/// A candidate named twice in `search.dampers` is one computation per span,
+/// not two tasks under one key (a shared store keys tasks uniquely).
+#[test]
+fn a_candidate_named_twice_is_one_task_per_span() {
+    let mut v: serde_json::Value =
+        serde_json::from_str(&example("line-two-sections.json")).unwrap();
+    v["one_model_for_line"] = serde_json::json!(true);
+    v["search"]["dampers"] = serde_json::json!(["rte-z5", "thesis-4r", "rte-z5"]);
+    let line = PreparedLine::from_json(&v.to_string()).unwrap();
+    let keys: std::collections::HashSet<String> =
+        line.tasks().iter().map(|t| t.key.clone()).collect();
+    assert_eq!(keys.len(), line.tasks().len(), "keys repeat");
+    assert_eq!(
+        line.tasks().len(),
+        7 * 2,
+        "7 distinct spans × 2 distinct models"
+    );
+}

@@ -147,12 +147,16 @@ fn a_line_survives_its_server_killed_mid_line() {
     let a = post_line(&server, &line.to_string(), "application/json");
     assert_eq!(a.status, 202, "{}", a.body);
     let href = a.header("location").unwrap().to_string();
-    server.wait_job(&href, Duration::from_secs(300), |j| {
+    let at_kill = server.wait_job(&href, Duration::from_secs(300), |j| {
         j["progress"]["spans"]["tasks_done"]
             .as_u64()
             .is_some_and(|d| d >= 1)
             || finished(j)
     });
+    assert!(
+        !finished(&at_kill),
+        "the line ended before the kill: {at_kill}"
+    );
     let server = server.restart_after_kill9();
     let job = server.wait_job(&href, Duration::from_secs(300), finished);
     assert_eq!(job["status"], "succeeded", "{job}");

@@ -307,8 +307,18 @@ fn a_60_span_line_on_3_replicas_survives_kill_9_and_a_full_restart() {
         (Some("60"), Some("60"), Some("t"), Some("t")),
         "{t:?}"
     );
-    eprintln!(
-        "60 tasks, {} starts, {done_at_restart} done at the full restart",
-        t[4].as_deref().unwrap_or("?")
+    // The job counted each task done once (a second completion of a task
+    // would count it twice).
+    let counted = query(&url, "SELECT tasks_done, tasks_total FROM jobs");
+    assert_eq!(
+        (counted[0][0].as_deref(), counted[0][1].as_deref()),
+        (Some("60"), Some("60"))
+    );
+    // The killed replicas' running tasks were taken again: more starts than tasks.
+    let starts: u64 = t[4].as_deref().unwrap_or("0").parse().unwrap();
+    eprintln!("60 tasks, {starts} starts, {done_at_restart} done at the full restart");
+    assert!(
+        starts > 60,
+        "no task a killed replica held was taken again: {starts} starts"
     );
 }
