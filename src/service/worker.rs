@@ -481,8 +481,6 @@ impl Jobs {
         rx
     }
 
-    /// Wait for the run, at most the job time limit (then cancel it); true
-    /// with the outcome if the limit stopped it.
     /// The time limit of a job run whole here: `--job-timeout-s` for each
     /// of its tasks (a line of n distinct spans gets n times it), the limit a
     /// shared store puts on each task.
@@ -496,6 +494,8 @@ impl Jobs {
             .saturating_mul(u32::try_from(tasks.max(1)).unwrap_or(u32::MAX))
     }
 
+    /// Wait for the run, at most `limit` (then cancel it); true with the
+    /// outcome if the limit stopped it.
     async fn outcome(
         &self,
         rx: &mut RunReceiver,
