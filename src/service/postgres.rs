@@ -774,15 +774,7 @@ impl JobStore for PgStore {
     }
 
     fn list(&self, query: &ListQuery) -> Result<Page, StoreError> {
-        let before: Option<i64> = match &query.cursor {
-            None => None,
-            Some(c) => Some(
-                c.parse::<i64>()
-                    .ok()
-                    .filter(|v| *v > 0)
-                    .ok_or_else(|| StoreError::BadCursor(c.clone()))?,
-            ),
-        };
+        let before = query.before_seq()?;
         let status = query.status.map(|s| s.as_str().to_string());
         let kind = query.kind.map(|k| k.as_str().to_string());
         let limit = query.limit.max(1);

@@ -406,15 +406,7 @@ impl JobStore for SqliteStore {
     }
 
     fn list(&self, query: &ListQuery) -> Result<Page, StoreError> {
-        let before: Option<i64> = match &query.cursor {
-            None => None,
-            Some(c) => Some(
-                c.parse::<i64>()
-                    .ok()
-                    .filter(|v| *v > 0)
-                    .ok_or_else(|| StoreError::BadCursor(c.clone()))?,
-            ),
-        };
+        let before = query.before_seq()?;
         let status = query.status.map(JobStatus::as_str);
         let kind = query.kind.map(JobKind::as_str);
         let limit = query.limit.max(1);

@@ -195,6 +195,22 @@ pub struct ListQuery {
     pub cursor: Option<String>,
 }
 
+impl ListQuery {
+    /// The sequence number the page starts below (the cursor both stores
+    /// give: the last row's `seq`), or `BadCursor` for one no store gave.
+    pub(crate) fn before_seq(&self) -> Result<Option<i64>, StoreError> {
+        match &self.cursor {
+            None => Ok(None),
+            Some(c) => c
+                .parse::<i64>()
+                .ok()
+                .filter(|v| *v > 0)
+                .map(Some)
+                .ok_or_else(|| StoreError::BadCursor(c.clone())),
+        }
+    }
+}
+
 #[derive(Debug, Clone)]
 pub struct Page {
     pub jobs: Vec<JobRecord>,
